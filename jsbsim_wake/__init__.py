@@ -11,6 +11,7 @@ The library API, loaded on first use::
     from jsbsim_wake import CouplingModel, VortexSpec, VortexModel, Weighting
     from jsbsim_wake import evaluate_case            # the `coupling` JSON contract, dict in, dict out
     from jsbsim_wake import load_scenario, Runner, RunOptions, load_run
+    from jsbsim_wake import Session, Controls, Observation   # fly your own controller in the wake
 """
 
 from __future__ import annotations
@@ -38,6 +39,11 @@ _API: dict[str, str] = {
     "Runner": "jsbsim_wake.sim.run",
     "RunOptions": "jsbsim_wake.sim.run",
     "load_run": "jsbsim_wake.record",
+    "Session": "jsbsim_wake.session",
+    "Controls": "jsbsim_wake.control.signals",
+    "Observation": "jsbsim_wake.sim.observation",
+    "ControllerContext": "jsbsim_wake.sim.controllers",
+    "StepLoop": "jsbsim_wake.sim.loop",
 }
 
 __all__ = ["__version__", *_API]

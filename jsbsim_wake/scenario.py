@@ -16,6 +16,7 @@ z down; in metres, or in spans of the leader (``unit = "span"``).
 from __future__ import annotations
 
 import math
+import re
 from dataclasses import dataclass, field
 from enum import Enum
 from pathlib import Path
@@ -101,6 +102,9 @@ class AircraftConfig:
     geometry: dict[str, float] = field(default_factory=dict)
     trailer_script: tuple[TrailerPhase, ...] = ()
     leader_script: tuple[LeaderPhase, ...] = ()
+    #: ``"package.module:factory"`` of a Python controller that flies this aircraft
+    #: instead of the built-in autopilot (see :mod:`jsbsim_wake.sim.controllers`)
+    controller: str | None = None
 
 
 @dataclass(frozen=True)
@@ -154,9 +158,10 @@ _WAKE_PATH = ("sample_interval_s", "history_s", "descent", "decay", "decay_a", "
               "decay_nu1_star", "decay_nu2_star", "decay_t2_star", "merge_ratio", "cull_distance_m",
               "near_field")
 _AIRCRAFT = ("name", "model", "role", "leader", "sysid", "gains", "airspeed_mps", "heading_deg",
-             "altitude_m", "unit", "start", "geometry", "script")
+             "altitude_m", "unit", "start", "geometry", "script", "controller")
 _GEOMETRY = ("span_m", "mean_chord_m", "sweep_deg", "dihedral_deg", "x_ac_m", "z_ac_m",
              "body_aft_m", "body_fwd_m", "body_half_height_m", "span_factor")
+_CONTROLLER_REF = re.compile(r"^[A-Za-z_][A-Za-z0-9_]*(\.[A-Za-z_][A-Za-z0-9_]*)*:[A-Za-z_][A-Za-z0-9_]*$")
 _TRAILER_PHASE = ("name", "at_s", "to", "ramp_s")
 _LEADER_PHASE = ("name", "at_s", "heading_deg", "turn_rate_deg_s", "airspeed_mps", "altitude_m")
 
@@ -268,6 +273,12 @@ def _aircraft(obj: Any, path: str) -> AircraftConfig:
     if gains is not None:
         gains = v.string(gains, v.join(path, "gains"))
     geometry = _geometry_overrides(a.get("geometry", {}), v.join(path, "geometry"))
+    controller = a.get("controller")
+    if controller is not None:
+        controller = v.string(controller, v.join(path, "controller"))
+        if not _CONTROLLER_REF.match(controller):
+            raise InputError(f"{v.join(path, 'controller')}: must be \"package.module:factory\", "
+                             f"got {controller!r}")
     script = a.get("script", [])
     if role is Role.LEADER:
         for key in ("leader", "start", "unit"):
@@ -275,6 +286,7 @@ def _aircraft(obj: Any, path: str) -> AircraftConfig:
                 raise InputError(f"{v.join(path, key)}: only trailers have a {key}")
         return AircraftConfig(
             name=name, model=model, role=role, sysid=sysid, gains=gains, geometry=geometry,
+            controller=controller,
             airspeed_mps=v.number(v.get(a, "airspeed_mps", path), v.join(path, "airspeed_mps"),
                                   exclusive_minimum=0.0, maximum=400.0),
             heading_rad=math.radians(v.number(v.get(a, "heading_deg", path, 0.0), v.join(path, "heading_deg"),
@@ -287,6 +299,7 @@ def _aircraft(obj: Any, path: str) -> AircraftConfig:
             raise InputError(f"{v.join(path, key)}: a trailer takes its leader's {key}")
     return AircraftConfig(
         name=name, model=model, role=role, sysid=sysid, gains=gains, geometry=geometry,
+        controller=controller,
         leader=v.string(v.get(a, "leader", path), v.join(path, "leader")),
         unit=v.enum(v.get(a, "unit", path, "span"), v.join(path, "unit"), OffsetUnit),
         start=tuple(v.vector(v.get(a, "start", path), v.join(path, "start"), 3)),  # type: ignore[arg-type]

@@ -45,12 +45,29 @@ class Controls:
     """Normalised commands for ``fcs/{aileron,elevator,rudder,throttle}-cmd-norm``.
 
     Surfaces in -1..1, throttle in 0..1 (the same value for every engine).
+    Anything else (out of range, not finite, not a number) is an
+    :class:`~jsbsim_wake.errors.InputError` naming the field.
     """
 
     aileron: float
     elevator: float
     rudder: float
     throttle: float
+
+    def __post_init__(self) -> None:
+        # chained comparisons are False for NaN, so this also rejects non-finite values
+        try:
+            ok = (-1.0 <= self.aileron <= 1.0 and -1.0 <= self.elevator <= 1.0
+                  and -1.0 <= self.rudder <= 1.0 and 0.0 <= self.throttle <= 1.0)
+        except TypeError:
+            ok = False
+        if not ok:
+            for name, lo in (("aileron", -1.0), ("elevator", -1.0), ("rudder", -1.0), ("throttle", 0.0)):
+                value = getattr(self, name)
+                if isinstance(value, bool) or not isinstance(value, (int, float)):
+                    raise InputError(f"controls.{name}: must be a number, got {value!r}")
+                if not lo <= value <= 1.0:
+                    raise InputError(f"controls.{name}: must be in [{lo:g}, 1], got {value!r}")
 
 
 @dataclass(frozen=True, slots=True)

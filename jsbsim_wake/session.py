@@ -1,0 +1,210 @@
+"""Fly your own controller in the wake, step by step: :class:`Session`.
+
+::
+
+    import jsbsim_wake as jw
+    with jw.Session("refueling", out="run.mcap", duration_s=60) as s:
+        obs = s.reset()                    # aircraft name -> Observation
+        while not s.done:
+            o = obs["receiver"]
+            obs = s.step({"receiver": jw.Controls(aileron=0.0, elevator=-0.05, rudder=0.0, throttle=0.7)})
+        print(s.reason, s.summary.text())
+
+A session is a thin driver of the one step loop
+(:class:`~jsbsim_wake.sim.loop.StepLoop`): the same trim, wake coupling,
+built-in autopilots, recording, MAVLink stream and fault handling as
+``jsbsim-wake run``.  ``s.step()`` or ``s.step({})`` flies every aircraft
+with its built-in autopilot (or the scenario's controller), and gives exactly
+the run that ``jsbsim-wake run`` flies.
+
+Faults (divergence, a crashed FDM) never raise out of :meth:`Session.step`:
+:attr:`Session.done` becomes true, :attr:`Session.reason` says why, and the
+recording is finished with everything up to that moment.
+"""
+
+from __future__ import annotations
+
+import os
+from collections.abc import Mapping
+from dataclasses import replace
+from pathlib import Path
+from types import TracebackType
+
+import numpy as np
+
+from jsbsim_wake.control.signals import Controls
+from jsbsim_wake.errors import InputError
+from jsbsim_wake.scenario import Scenario, load_scenario
+from jsbsim_wake.sim.loop import StepLoop
+from jsbsim_wake.sim.observation import Observation
+from jsbsim_wake.sim.run_summary import RunOptions, RunSummary
+from jsbsim_wake.sim.telemetry import AC
+
+Actions = Mapping[str, Controls]
+
+
+class Session:
+    """A scenario that a script drives step by step (see the module docstring).
+
+    scenario: a bundled name, a TOML path, or a loaded :class:`~jsbsim_wake.scenario.Scenario`.
+    out: the MCAP recording (None: no recording).  A second :meth:`reset`
+        records its episode to ``<stem>-1<suffix>``, the third to ``-2``, ...
+    duration_s: simulated seconds of an episode (default: the scenario's).
+    wake: the wake coupling on (False: every aircraft flies as if solo).
+    record_rate_hz: decimate the recording (must divide the step rate).
+    mavlink: a pymavlink connection string (``"udpout:127.0.0.1:14550"``)
+        or a :class:`~jsbsim_wake.cli.mavlink_args.MavlinkConfig`; streaming
+        paces the session at ``speed`` (default 1).
+    speed: wall-clock pacing factor (None: as fast as possible).
+    """
+
+    def __init__(self, scenario: str | os.PathLike[str] | Scenario, *, out: str | os.PathLike[str] | None = None,
+                 duration_s: float | None = None, wake: bool = True, record_rate_hz: float | None = None,
+                 mavlink=None, speed: float | None = None, verbose: bool = False) -> None:
+        self.scenario = scenario if isinstance(scenario, Scenario) else load_scenario(os.fspath(scenario))
+        stream = _mavlink_config(mavlink)
+        if speed is None and stream is not None:
+            speed = 1.0
+        self._out = None if out is None else Path(out)
+        self._options = RunOptions(duration_s=duration_s, wake=wake, out_path=self._out,
+                                   record_rate_hz=record_rate_hz, stream=stream, speed=speed, verbose=verbose)
+        self.names: tuple[str, ...] = tuple(a.name for a in self.scenario.aircraft)
+        self._index = {n: i for i, n in enumerate(self.names)}
+        self._episode = 0
+        self._loop: StepLoop | None = None
+        # validate everything now (bad input is an InputError before anything runs)
+        self._loop = StepLoop(self.scenario, self._options)
+        self._fresh = True
+
+    # ------------------------------------------------------------ episodes
+    def reset(self, seed: int | None = None) -> dict[str, Observation]:
+        """Trim every aircraft and return the first observations.
+
+        ``seed`` replaces the scenario's turbulence seed for this episode (the
+        same seed gives the same episode bit for bit: every episode loads its
+        FDMs afresh).  A reset while an episode runs ends it ("reset").
+        """
+        assert self._loop is not None
+        if not self._fresh or seed is not None:
+            self._loop.interrupt("reset")
+            if not self._fresh:
+                self._episode += 1
+            self._loop = StepLoop(self._scenario_for(seed), self._episode_options())
+        self._fresh = False
+        self._loop.start()
+        return self._observations()
+
+    def _episode_options(self) -> RunOptions:
+        if self._out is None or self._episode == 0:
+            return self._options
+        out = self._out.with_name(f"{self._out.stem}-{self._episode}{self._out.suffix}")
+        return replace(self._options, out_path=out)
+
+    def _scenario_for(self, seed: int | None) -> Scenario:
+        if seed is None:
+            return self.scenario
+        if not isinstance(seed, (int, np.integer)) or isinstance(seed, bool) or seed < 0:
+            raise InputError(f"seed: must be an integer >= 0, got {seed!r}")
+        return replace(self.scenario, atmosphere=replace(self.scenario.atmosphere, seed=int(seed)))
+
+    def step(self, actions: Actions | None = None) -> dict[str, Observation]:
+        """Fly one step.  ``actions``: aircraft name -> :class:`Controls`; the others fly built-in."""
+        loop = self._require_started()
+        if loop.done:
+            raise InputError(f"step: the episode is over ({loop.reason}); call reset()")
+        overrides = None
+        if actions:
+            overrides = {}
+            index = self._index
+            for name, c in actions.items():
+                i = index.get(name)
+                if i is None:
+                    raise InputError(f"step: no aircraft named {name!r} (aircraft: {', '.join(self.names)})")
+                if not isinstance(c, Controls):
+                    raise InputError(f"step: the action for {name!r} must be Controls, got {type(c).__name__}")
+                overrides[i] = (c.aileron, c.elevator, c.rudder, c.throttle)
+        loop.act(overrides)
+        return self._observations()
+
+    def _observations(self) -> dict[str, Observation]:
+        loop = self._require_started()
+        tel = loop.sim.telemetry
+        rows = tel.aircraft.copy()
+        builtin = loop.builtin_controls.copy()
+        out = {}
+        autopilots = getattr(loop, "autopilots", None)
+        for i, name in enumerate(self.names):
+            L = tel.leader_index[i]
+            rate = None if L < 0 or autopilots is None else autopilots.relative_rate_mps(i, L)
+            out[name] = Observation(name, rows[i], builtin[i], rate)
+        return out
+
+    def _require_started(self) -> StepLoop:
+        if self._loop is None or self._fresh:
+            raise InputError("step: call reset() first")
+        return self._loop
+
+    # -------------------------------------------------------------- state
+    @property
+    def done(self) -> bool:
+        """True once the episode has ended (completed or stopped by a fault)."""
+        return self._loop is not None and self._loop.done
+
+    @property
+    def reason(self) -> str:
+        """Why the episode ended ("completed", "diverged: ...", ...), or its state."""
+        return "not started" if self._loop is None else self._loop.reason
+
+    @property
+    def ok(self) -> bool:
+        return self._loop is not None and self._loop.ok
+
+    @property
+    def t_s(self) -> float:
+        """Simulation time of the current observations (JSBSim's clock, as recorded), s."""
+        if self._loop is None or self._fresh:
+            return 0.0
+        return float(self._loop.sim.telemetry.aircraft[0, AC.T_S])
+
+    @property
+    def summary(self) -> RunSummary | None:
+        """The episode's summary once it is done."""
+        return None if self._loop is None else self._loop.summary
+
+    @property
+    def loop(self) -> StepLoop:
+        """The step loop itself (its co-simulation, telemetry and outputs)."""
+        assert self._loop is not None
+        return self._loop
+
+    def close(self) -> RunSummary | None:
+        """End the episode (if running: "stopped by the caller") and close the outputs."""
+        if self._loop is None:
+            return None
+        if self._fresh:
+            self._loop.interrupt("closed before reset")
+            return self._loop.summary
+        return self._loop.finish()
+
+    def __enter__(self) -> "Session":
+        return self
+
+    def __exit__(self, exc_type: type[BaseException] | None, exc: BaseException | None,
+                 tb: TracebackType | None) -> None:
+        if self._loop is None:
+            return
+        if isinstance(exc, KeyboardInterrupt):
+            self._loop.interrupt("interrupted")
+        elif exc is not None:
+            self._loop.interrupt(f"error: {type(exc).__name__}: {exc}")
+        self.close()
+
+
+def _mavlink_config(mavlink):
+    if mavlink is None:
+        return None
+    if isinstance(mavlink, str):
+        from jsbsim_wake.mavlink.endpoint import parse_endpoint
+        from jsbsim_wake.cli.mavlink_args import MavlinkConfig
+        return MavlinkConfig(endpoint=parse_endpoint(mavlink))
+    return mavlink

@@ -1,0 +1,409 @@
+"""The one step loop: ``run``, ``bench``, sweeps, :class:`~jsbsim_wake.session.Session` and the RL environments all step here.
+
+A step is split where the controls are decided, so that the caller's own
+controller can fly in the wake::
+
+    sense   read every state -> wake bridge (effective wind and rates, the
+            telemetry) -> script commands -> built-in autopilots (their
+            controls, not yet written)
+            ... the caller may look at the observations and decide controls ...
+    act     write the controls (the caller's where given, else the built-in
+            autopilot's) -> record, stream -> statistics and fault checks ->
+            write the wake into JSBSim -> run every FDM once -> pace
+
+:meth:`StepLoop.start` trims and senses the first step; every :meth:`act`
+ends by sensing the next one.  :meth:`run` is ``start`` then ``act`` until
+done, with no overrides: exactly what ``jsbsim-wake run`` flies.
+
+Everything bad input can break is checked in ``__init__``, before anything
+runs or is written (:class:`~jsbsim_wake.errors.InputError`).  A fault during
+the run (trim failure, divergence, a crashed FDM, an exception in a user's
+controller) never escapes: the loop stops cleanly, states the reason in
+:attr:`reason`, finishes the recording and sets :attr:`done`.
+"""
+
+from __future__ import annotations
+
+import math
+import time
+from collections.abc import Callable, Mapping
+from dataclasses import replace
+from pathlib import Path
+
+import numpy as np
+
+from jsbsim_wake.control import load_gains
+from jsbsim_wake.control.trim import capture_trim
+from jsbsim_wake.errors import InputError, RunFault, WakeError
+from jsbsim_wake.jsbsim_io.loader import find_model
+from jsbsim_wake.jsbsim_io.properties import P
+from jsbsim_wake.record.metadata import LogLevel
+from jsbsim_wake.scenario import Role, Scenario, Turbulence
+from jsbsim_wake.sim.autopilots import BuiltinAutopilots
+from jsbsim_wake.sim.controllers import ControllerContext, load_factory
+from jsbsim_wake.sim.engine import AircraftSetup, CoSimulation
+from jsbsim_wake.sim.observation import N_CTRL
+from jsbsim_wake.sim.run_summary import RunOptions, RunStats, RunSummary, model_text
+from jsbsim_wake.sim.script import LeaderScript, TrailerScript
+from jsbsim_wake.sim.telemetry import AC
+
+#: Checks other than NaN (limits, the progress callback) run at this fraction of the steps.
+CHECK_EVERY_STEPS = 12
+
+Progress = Callable[[float, float], None]
+
+
+class StepLoop:
+    """One episode of one scenario, stepped by whoever drives it (see the module docstring)."""
+
+    def __init__(self, scenario: Scenario, options: RunOptions = RunOptions(), *,
+                 writer=None) -> None:
+        self.scenario = scenario
+        self.options = options
+        self.duration_s = options.duration_s if options.duration_s is not None else scenario.duration_s
+        if not (self.duration_s > 0):
+            raise InputError(f"--duration: must be > 0, got {self.duration_s}")
+        if options.speed is not None and not options.speed > 0:
+            raise InputError(f"--speed: must be > 0, got {options.speed}")
+        leaders = [a for a in scenario.aircraft if a.role is Role.LEADER]
+        if len(leaders) != 1:
+            raise InputError(f"aircraft: exactly one leader is supported, got {len(leaders)}")
+        self.gains = {}
+        search_dir = Path(scenario.source_path).resolve().parent if scenario.source_path else None
+        self._factories = {}
+        for i, a in enumerate(scenario.aircraft):
+            find_model(a.model, scenario.aircraft_dir)   # InputError naming an unknown aircraft
+            try:
+                self.gains[a.name] = load_gains(a.gains or a.model)
+            except InputError as exc:
+                raise InputError(f"aircraft[{i}].gains: {exc}") from None
+            if a.controller is not None:
+                self._factories[i] = load_factory(a.controller, f"aircraft[{i}].controller", search_dir)
+        self._recorder = None
+        self._stream = None
+        self.scenario_sysids = {a.name: (a.sysid or i + 1) for i, a in enumerate(scenario.aircraft)}
+        self.sysids = tuple(self.scenario_sysids.values())
+        if options.stream is not None:
+            # validates --sysid against the aircraft now, before anything runs
+            self.sysids = options.stream.sysids([a.name for a in scenario.aircraft], self.scenario_sysids)
+        if options.out_path is not None:
+            from jsbsim_wake.record import recorder
+            recorder._check_path(Path(options.out_path))
+            recorder._decimation(scenario.dt_s, options.record_rate_hz)
+        self._build()
+        self._writer = None
+        if options.out_path is not None:
+            # the recorder's writer process starts now (or earlier, by the caller): its start-up overlaps the trim
+            if writer is None:
+                from jsbsim_wake.record import WriterProcess
+                writer = WriterProcess()
+            self._writer = writer
+        if options.stream is not None:
+            self._stream = options.stream.open_streamer(self.sim.telemetry, self.scenario_sysids)
+        n = len(scenario.aircraft)
+        #: the built-in autopilots' controls of the step being sensed, (n, N_CTRL), columns CTRL
+        self.builtin_controls = np.zeros((n, N_CTRL))
+        self._controls = np.zeros((n, N_CTRL))
+        self.steps = 0
+        self.n_steps = int(round(self.duration_s / scenario.dt_s))
+        self.done = False
+        self.ok = True
+        self.reason = "not started"
+        self.summary: RunSummary | None = None
+        self._stats = RunStats(self.sim.telemetry)
+        self._controllers: dict[int, Callable] = {}
+        self._observe = None
+        self._wall0 = time.perf_counter()
+
+    # --------------------------------------------------------------- set-up
+    def _build(self) -> None:
+        sc = self.scenario
+        by_name = {a.name: a for a in sc.aircraft}
+        lead = next(a for a in sc.aircraft if a.role is Role.LEADER)
+        alt0 = lead.altitude_m if lead.altitude_m is not None else sc.origin_alt_m
+        heading = lead.heading_rad
+        setups = [AircraftSetup(a.name, a.model, (0.0, 0.0, 0.0), lead.airspeed_mps, heading,
+                                role=a.role.value, leader=a.leader, geometry=a.geometry)
+                  for a in sc.aircraft]
+        self.sim = CoSimulation(setups, sc.coupling, origin_lat_rad=sc.origin_lat_rad,
+                                origin_lon_rad=sc.origin_lon_rad, origin_alt_m=sc.origin_alt_m,
+                                dt_s=sc.dt_s, wake=self.options.wake, verbose=self.options.verbose,
+                                wake_mode=sc.wake, path_config=sc.wake_path,
+                                aircraft_dir=sc.aircraft_dir)
+        # metres per span of each aircraft: the override, else the model's metrics
+        spans = {a.name: a.geometry.get("span_m", P.SPAN_FT.to_si(v.fdm[P.SPAN_FT.name]))
+                 for a, v in zip(sc.aircraft, self.sim.vehicles)}
+        positions: dict[str, np.ndarray] = {lead.name: np.array([0.0, 0.0, sc.origin_alt_m - alt0])}
+        self.trailer_scripts: dict[str, TrailerScript] = {}
+
+        def place(name: str) -> np.ndarray:
+            if name in positions:
+                return positions[name]
+            cfg = by_name[name]
+            script = TrailerScript.build(cfg, spans[cfg.leader])
+            self.trailer_scripts[name] = script
+            off = script.offsets_m[0]
+            base = place(cfg.leader)
+            c, s = math.cos(heading), math.sin(heading)
+            positions[name] = base + np.array([-c * off[0] - s * off[1], -s * off[0] + c * off[1], off[2]])
+            return positions[name]
+
+        for a in sc.aircraft:
+            place(a.name)
+        self.sim.setups = tuple(replace(st, position_ned_m=tuple(positions[st.name]))  # type: ignore[arg-type]
+                                for st in self.sim.setups)
+        self.leader_script = LeaderScript.build(lead, lead.airspeed_mps, alt0)
+        self.lead_index = sc.index(lead.name)
+        self.spans_m = spans
+
+    def _open_outputs(self) -> None:
+        opts, sc, tel = self.options, self.scenario, self.sim.telemetry
+        if opts.stream is not None and self._stream is None:
+            self._stream = opts.stream.open_streamer(tel, self.scenario_sysids)
+        if opts.out_path is not None:
+            from jsbsim_wake.mavlink.replay import sysids_metadata
+            from jsbsim_wake.record import Recorder, RunMetadata
+            phase_names = {name: tuple(s.phase_names) for name, s in self.trailer_scripts.items()}
+            meta = RunMetadata(
+                scenario_name=sc.name, scenario_text=sc.source_text, coupling_model=model_text(sc, opts),
+                spans_m=dict(self.spans_m), phase_names=phase_names,
+                solo_reference=getattr(self, "solo_reference", {}),
+                extra={"dt_s": repr(sc.dt_s), "wake": "on" if opts.wake else "off",
+                       **sysids_metadata(tel.names, self.sysids)})
+            self._recorder = Recorder.open(opts.out_path, telemetry=tel, metadata=meta, dt_s=sc.dt_s,
+                                           record_rate_hz=opts.record_rate_hz, writer=self._writer)
+            self._writer = None
+
+    def _open_outputs_safely(self) -> None:
+        try:
+            self._open_outputs()
+        except WakeError:
+            pass
+
+    # ------------------------------------------------------------ life cycle
+    def start(self, progress: Progress | None = None) -> bool:
+        """Trim every aircraft, open the outputs and sense the first step.
+
+        Returns False (and :attr:`done` is set, with the reason) if the run
+        could not start, for example because a trim failed.
+        """
+        if self.reason != "not started":
+            raise RuntimeError("StepLoop.start: an episode is started once")
+        self.reason = "running"
+        self._progress = progress
+        sc, sim = self.scenario, self.sim
+        tel = sim.telemetry
+        self._wall0 = time.perf_counter()
+        try:
+            sim.initialise(sc.atmosphere.wind_ned_mps)
+            self.trims = {v.name: capture_trim(v.fdm) for v in sim.vehicles}
+            sim.read_states()
+            sim.couple()
+            self.solo_reference = {}
+            for i, v in enumerate(sim.vehicles):
+                self.solo_reference[v.name] = {"thrust_n": float(tel.aircraft[i, AC.THRUST_N])}
+                ff = float(tel.aircraft[i, AC.FUEL_FLOW_KG_S])
+                if math.isfinite(ff):
+                    self.solo_reference[v.name]["fuel_flow_kg_s"] = ff
+        except RunFault as exc:
+            self._open_outputs_safely()
+            self._stop(f"trim failed: {exc.reason}", False)
+            return False
+        try:
+            self._open_outputs()
+        except WakeError as exc:
+            self._stop(str(exc), False)
+            return False
+        if sc.atmosphere.turbulence is not Turbulence.NONE:
+            sim.set_turbulence(sc.atmosphere.turbulence.jsbsim_code, sc.atmosphere.turbulence_severity,
+                               sc.atmosphere.turbulence_wind_20ft_mps, sc.atmosphere.seed)
+        self.autopilots = BuiltinAutopilots(sc, self.gains, self.trims, self.leader_script,
+                                            self.trailer_scripts, sim.telemetry)
+        try:
+            for i, factory in self._factories.items():
+                a = sc.aircraft[i]
+                ctx = ControllerContext(aircraft=a.name, role=a.role.value, leader=a.leader,
+                                        dt_s=sc.dt_s, trim=self.trims[a.name], scenario=sc)
+                self._controllers[i] = factory(ctx)
+        except Exception as exc:
+            self._stop(f"error: controller factory: {type(exc).__name__}: {exc}", False)
+            return False
+        self._pacer = None
+        if self.options.speed is not None:
+            from jsbsim_wake.mavlink import Pacer
+            self._pacer = Pacer(self.options.speed)
+        self._init_speed = np.array([t.airspeed_mps for t in self.trims.values()])
+        self._phases = [-1] * len(sc.aircraft)
+        self._wall0 = time.perf_counter()       # the real-time factor is that of the stepping loop
+        return self._guarded(self._sense)
+
+    def run(self, progress: Progress | None = None) -> RunSummary:
+        """Start and step to the end with the built-in autopilots (and the scenario's controllers)."""
+        try:
+            if self.start(progress):
+                act = self.act
+                while not self.done:
+                    act()
+        except KeyboardInterrupt:
+            self.interrupt()
+        return self.finish()
+
+    def interrupt(self, reason: str = "interrupted") -> None:
+        """Stop now (e.g. on Ctrl-C), keeping everything recorded."""
+        if not self.done:
+            self._stop(reason, False)
+
+    def finish(self) -> RunSummary:
+        """Stop (if still running: "stopped by the caller") and return the summary."""
+        if not self.done:
+            self._stop("completed" if self.steps >= self.n_steps else "stopped by the caller",
+                       self.steps >= self.n_steps)
+        assert self.summary is not None
+        return self.summary
+
+    # ------------------------------------------------------------------ a step
+    @property
+    def t_s(self) -> float:
+        """Simulation time of the step being sensed, s."""
+        return self.steps * self.scenario.dt_s
+
+    def act(self, overrides: Mapping[int, np.ndarray] | None = None) -> None:
+        """Fly the sensed step: ``overrides`` maps aircraft index -> controls row (columns CTRL).
+
+        Aircraft without an override are flown by their scenario controller,
+        if they have one, else by the built-in autopilot.  Then the next step
+        is sensed.  Does nothing once :attr:`done`.
+        """
+        if self.done:
+            return
+        if not self._guarded(self._act, overrides):
+            return
+        if self.steps >= self.n_steps:
+            self._stop("completed", True)
+        else:
+            self._guarded(self._sense)
+
+    def _guarded(self, fn, *args) -> bool:
+        try:
+            fn(*args)
+            return True
+        except RunFault as exc:
+            self._stop(str(exc), False)
+        except KeyboardInterrupt:
+            self._stop("interrupted", False)
+            raise
+        except Exception as exc:  # a crash inside one FDM or a controller: stop cleanly, keep the record
+            self._stop(f"error: {type(exc).__name__}: {exc}", False)
+        return False
+
+    def _sense(self) -> None:
+        sim = self.sim
+        t = self.steps * self.scenario.dt_s
+        sim.read_states()
+        sim.couple()
+        phases = self.autopilots.sense(t, self.builtin_controls)
+        rec = self._recorder
+        for i, phase in enumerate(phases):
+            if phase != self._phases[i]:
+                self._phases[i] = phase
+                if rec is not None and self.steps > 0:
+                    v = sim.vehicles[i]
+                    names = (self.trailer_scripts[v.name].phase_names if v.name in self.trailer_scripts
+                             else self.leader_script.phase_names)
+                    rec.event(t, LogLevel.INFO, f"{v.name}: phase {names[phase]!r}")
+
+    def _act(self, overrides: Mapping[int, np.ndarray] | None) -> None:
+        sim, tel = self.sim, self.sim.telemetry
+        t = self.steps * self.scenario.dt_s
+        controls = self.builtin_controls
+        if overrides or self._controllers:
+            controls = self._controls
+            controls[:] = self.builtin_controls
+            for i, ctl in self._controllers.items():
+                if overrides and i in overrides:
+                    continue
+                c = ctl(self.observe(i))
+                if c is not None:
+                    controls[i] = (c.aileron, c.elevator, c.rudder, c.throttle)
+            if overrides:
+                for i, row in overrides.items():
+                    controls[i] = row
+        for v, c in zip(sim.vehicles, controls.tolist()):
+            v.write_controls(c[0], c[1], c[2], c[3])
+        if self._recorder is not None:
+            self._recorder.record(tel)
+        if self._stream is not None:
+            self._stream.update(tel)
+        rows = tel.aircraft
+        self._stats.update(t)
+        if not np.isfinite(rows[:, AC.N_M:AC.R_RAD_S + 1]).all():
+            raise RunFault("diverged: a state is not a number", t)
+        if self.steps % CHECK_EVERY_STEPS == 0:
+            self._check_limits(t)
+            if self._progress is not None:
+                self._progress(t, self.duration_s)
+        sim.write_wake()
+        for v in sim.vehicles:
+            if not v.run():
+                raise RunFault(f"JSBSim stopped aircraft {v.name!r}", t)
+        self.steps += 1
+        if self._pacer is not None:
+            self._pacer.pace(t + self.scenario.dt_s)
+
+    def observe(self, i: int):
+        """The observation of aircraft ``i`` at the sensed step (a snapshot)."""
+        from jsbsim_wake.sim.observation import Observation
+        tel = self.sim.telemetry
+        rows = tel.aircraft
+        L = tel.leader_index[i]
+        rel_rate = None if L < 0 else self.autopilots.relative_rate_mps(i, L)
+        return Observation(tel.names[i], rows[i].copy(), self.builtin_controls[i].copy(), rel_rate)
+
+    def _check_limits(self, t: float) -> None:
+        rows, sim, limits = self.sim.telemetry.aircraft, self.sim, self.scenario.limits
+        init_speed = self._init_speed
+        for i, v in enumerate(sim.vehicles):
+            r = rows[i]
+            if r[AC.ALPHA_RAD] > limits.max_alpha_rad:
+                raise RunFault(f"diverged: {v.name} stalled (alpha {math.degrees(r[AC.ALPHA_RAD]):.1f} deg)", t)
+            if r[AC.VTAS_MPS] < limits.min_airspeed_fraction * init_speed[i]:
+                raise RunFault(f"diverged: {v.name} too slow ({r[AC.VTAS_MPS]:.1f} m/s)", t)
+            if r[AC.VTAS_MPS] > limits.max_airspeed_fraction * init_speed[i]:
+                raise RunFault(f"diverged: {v.name} overspeed ({r[AC.VTAS_MPS]:.1f} m/s)", t)
+            if v.agl_m() < limits.min_agl_m:
+                raise RunFault(f"diverged: {v.name} hit the ground", t)
+            L = sim.telemetry.leader_index[i]
+            if L >= 0:
+                d = math.dist(r[AC.N_M:AC.D_M + 1], rows[L, AC.N_M:AC.D_M + 1])
+                if d > limits.max_separation_m:
+                    raise RunFault(f"diverged: {v.name} is {d:.0f} m from its leader "
+                                   f"(limit {limits.max_separation_m:.0f} m)", t)
+
+    # ------------------------------------------------------------------ stop
+    def _stop(self, reason: str, ok: bool) -> None:
+        """Finish the outputs and make the summary (once)."""
+        if self.done:
+            return
+        self.done = True
+        stats = self._stats
+        t_end = stats.t_last
+        if self._writer is not None:       # never used (the run stopped before recording)
+            self._writer.close()
+            self._writer = None
+        if self._recorder is not None:
+            try:
+                self._recorder.event(t_end, LogLevel.INFO if ok else LogLevel.ERROR, f"run stopped: {reason}")
+                self._recorder.finish(reason)
+            except WakeError as exc:       # the recording failed late: say so, the run is not ok
+                reason, ok = (f"{reason}; {exc}" if not ok else str(exc)), False
+        if self._stream is not None:
+            self._stream.close()
+        self.reason, self.ok = reason, ok
+        solo = getattr(self, "solo_reference", {})
+        tel = self.sim.telemetry
+        self.summary = RunSummary(
+            scenario=self.scenario.name, reason=reason, ok=ok, sim_time_s=t_end,
+            wall_time_s=time.perf_counter() - self._wall0, steps=stats.n, min_separation_m=stats.min_sep,
+            peak_wake_wind_mps=stats.peak_w, peak_p_eff_rad_s=stats.peak_p,
+            station_keeping_rms_m=stats.rms(tel), thrust_change_pct=stats.thrust_change(tel, solo),
+            out_path=self.options.out_path if self._recorder is not None else None)
