@@ -1,21 +1,23 @@
-"""Cost of a co-simulation step against the bare lockstep, side by side.
+"""Cost of the step loop that ``jsbsim-wake run`` uses, against the bare lockstep, side by side.
 
-Both loops run on the same trimmed FDMs in one process, interleaved, and the
-median over repeats is reported:
+Every loop runs in one process on its own trimmed FDMs of the same models,
+interleaved in blocks, and the median over repeats is reported:
 
 * **bare**: every FDM's ``run()`` alone;
-* **cosim**: read every state from cached nodes, the compiled wake bridge
-  (every receiver from every generator), write the gusts and wake rates,
-  record the step to MCAP at full rate, then ``run()`` every FDM.
+* **loop**: :meth:`StepLoop.act <jsbsim_wake.sim.loop.StepLoop.act>` as
+  ``run`` calls it: states, wake bridge, script commands, built-in
+  autopilots, statistics and fault checks, MCAP recording at full rate,
+  ``run()`` every FDM (``loop_us_per_step``; ``cosim_us_per_step`` is the same
+  figure under its old name);
+* the same loop without recording (``cosim_no_record_us_per_step``);
+* **session**: a :class:`~jsbsim_wake.session.Session` (recording too)
+  whose trivial Python controller flies the receiver with the built-in
+  controls of its observation (``session_us_per_step``).
 
-The autopilots are not part of either loop (they are the same Python in both
-and would only blur the ratio); their cost is reported apart.
-
-The interleaved loops hide the writer process, which works on another core
-(or, on a busy machine, on this one).  So whole scripted runs of the same
-scenario (``RUN_SECONDS`` simulated, autopilots, checks, start-up and the
-final wait for the writer included) are also timed with and without
-recording, alternately, and the ratio of the median wall times is reported.
+The writer processes work on another core (or, on a busy machine, on this
+one), so whole scripted runs of the same scenario (``RUN_SECONDS``
+simulated, start-up and the final wait for the writer included) are also
+timed with and without recording, alternately.
 """
 
 from __future__ import annotations
@@ -30,6 +32,7 @@ import numpy as np
 
 from jsbsim_wake.physics.coupling import DIAG_SIZE, OUT_SIZE
 from jsbsim_wake.scenario import load_scenario
+from jsbsim_wake.sim.loop import StepLoop
 from jsbsim_wake.sim.run import RunOptions, Runner
 
 #: Simulated seconds of each whole run timed for the end-to-end ratio.
@@ -46,9 +49,14 @@ class CosimBench:
     coupling_us_per_pair: float
     cosim_no_record_us_per_step: float
     record_us_per_step: float
-    recording_overhead: float            #: (cosim - cosim without recording) / cosim without recording
+    recording_overhead: float            #: (loop - loop without recording) / loop without recording
     record_finish_s: float               #: time finish() waited for the writer after the timed loops
-    autopilot_us_per_step: float
+    autopilot_us_per_step: float         #: the built-in autopilots of every aircraft (inside the loop)
+    loop_us_per_step: float = math.nan   #: the loop ``run`` uses, full recording
+    loop_ratio: float = math.nan         #: loop / bare
+    session_us_per_step: float = math.nan  #: a Session with one trivial Python controller, full recording
+    session_overhead_us: float = math.nan  #: session - loop
+    env_steps_per_s: float = math.nan      #: the Gymnasium env at agent_hz 30 (no recording)
     run_seconds: float = math.nan           #: simulated seconds of each whole run timed below
     run_wall_s_no_record: float = math.nan  #: median wall time of a whole run without recording, s
     run_wall_s_record: float = math.nan     #: median wall time of a whole run recorded at full rate, s
@@ -59,55 +67,71 @@ class CosimBench:
 
 
 def run(scenario: str = "refueling", steps: int = 600, repeats: int = 7, run_repeats: int = 3) -> CosimBench:
+    from jsbsim_wake.session import Session
     sc = load_scenario(scenario)
-    tmp = tempfile.TemporaryDirectory(prefix="jsbsim-wake-bench-")
-    runner = Runner(sc, RunOptions(out_path=Path(tmp.name) / "bench.mcap"))
-    sim = runner.sim
-    sim.initialise(sc.atmosphere.wind_ned_mps)
-    runner._solo_reference = {}
-    runner._open_outputs()
-    rec = runner._recorder
-    tel = sim.telemetry
+    warm = 120
+    duration_s = (warm + (repeats + 1) * steps) * sc.dt_s
+    with tempfile.TemporaryDirectory(prefix="jsbsim-wake-bench-") as tmp:
+        loop = StepLoop(sc, RunOptions(duration_s=duration_s, out_path=Path(tmp) / "loop.mcap"))
+        norec = StepLoop(sc, RunOptions(duration_s=duration_s))
+        bare = StepLoop(sc, RunOptions(duration_s=duration_s))
+        session = Session(sc, out=Path(tmp) / "session.mcap", duration_s=duration_s)
+        for lp in (loop, norec, bare):
+            if not lp.start():
+                raise RuntimeError(f"bench: {sc.name} did not start: {lp.reason}")
+        trailer = next(a.name for a in sc.aircraft if a.leader)
+        obs = [session.reset()]
 
-    bare = sim.step_bare
+        def session_step() -> None:
+            o = obs[0]
+            obs[0] = session.step({trailer: o[trailer].builtin_controls})
 
-    def cosim(record: bool) -> None:
-        # CoSimulation.step(), with the recorder where the run loop has it
-        sim.read_states()
-        sim.couple()
-        sim.write_wake()
-        if record:
-            rec.record(tel)
-        sim.step_bare()
+        def clock(fn) -> float:
+            t0 = time.perf_counter()
+            for _ in range(steps):
+                fn()
+            return (time.perf_counter() - t0) / steps * 1e6
 
-    def clock(fn, *args) -> float:
+        for _ in range(warm):          # compile, warm caches, let the writers start
+            loop.act(); norec.act(); session_step(); bare.sim.step_bare()
+        loop._recorder.sync()
+        session.loop._recorder.sync()
+        bare_t, loop_t, norec_t, session_t = [], [], [], []
+        for _ in range(repeats):
+            bare_t.append(clock(bare.sim.step_bare))
+            loop_t.append(clock(loop.act))
+            norec_t.append(clock(norec.act))
+            session_t.append(clock(session_step))
+        for lp in (loop, norec, session.loop):
+            if lp.done:
+                raise RuntimeError(f"bench: the {sc.name} loop stopped early: {lp.reason}")
         t0 = time.perf_counter()
-        for _ in range(steps):
-            fn(*args)
-        return (time.perf_counter() - t0) / steps * 1e6
-
-    cosim(True)   # compile / warm caches
-    rec.sync()    # Recorder.open does not wait for the writer's start-up; the loops time the steady state
-    bare_t, cosim_t, norec_t = [], [], []
-    for _ in range(repeats):
-        bare_t.append(clock(bare))
-        cosim_t.append(clock(cosim, True))
-        norec_t.append(clock(cosim, False))
-    t0 = time.perf_counter()
-    rec.finish("benchmark")
-    finish_s = time.perf_counter() - t0
-    coupling = _coupling_us_per_pair(sim)
-    autopilot = _autopilot_us(runner)
-    tmp.cleanup()
+        loop.finish()
+        finish_s = time.perf_counter() - t0
+        session.close()
+        norec.finish()
+        autopilot = _autopilot_us(bare)
+        coupling = _coupling_us_per_pair(bare.sim)
+        bare.finish()
     wall_norec, wall_rec = _whole_runs(sc, run_repeats)
-    b, c, nr = (float(np.median(x)) for x in (bare_t, cosim_t, norec_t))
+    b, c, nr, se = (float(np.median(x)) for x in (bare_t, loop_t, norec_t, session_t))
+    env_rate = _env_steps_per_s(scenario)
     return CosimBench(scenario=sc.name, bare_us_per_step=b, cosim_us_per_step=c, ratio=c / b,
                       realtime_factor=sc.dt_s / (c * 1e-6), coupling_us_per_pair=coupling,
                       cosim_no_record_us_per_step=nr, record_us_per_step=c - nr,
                       recording_overhead=(c - nr) / nr, record_finish_s=finish_s,
-                      autopilot_us_per_step=autopilot, run_seconds=RUN_SECONDS,
-                      run_wall_s_no_record=wall_norec, run_wall_s_record=wall_rec,
+                      autopilot_us_per_step=autopilot, loop_us_per_step=c, loop_ratio=c / b,
+                      session_us_per_step=se, session_overhead_us=se - c, env_steps_per_s=env_rate,
+                      run_seconds=RUN_SECONDS, run_wall_s_no_record=wall_norec, run_wall_s_record=wall_rec,
                       run_wall_ratio=wall_rec / wall_norec)
+
+
+def _env_steps_per_s(scenario: str) -> float:
+    try:
+        from jsbsim_wake.rl.bench import env_steps_per_s
+    except ImportError:     # the rl extra is not installed
+        return math.nan
+    return env_steps_per_s(scenario, agent_hz=30.0, seconds=20.0)
 
 
 def _whole_runs(sc, repeats: int) -> tuple[float, float]:
@@ -151,28 +175,12 @@ def _coupling_us_per_pair(sim, loops: int = 3000) -> float:
     return float(np.mean(timings)) if timings else math.nan
 
 
-def _autopilot_us(runner, loops: int = 2000) -> float:
-    from jsbsim_wake.control import LeaderAutopilot, StationKeeper
-    from jsbsim_wake.control.trim import capture_trim
-    from jsbsim_wake.scenario import Role
-    sim, sc = runner.sim, runner.scenario
-    rows = sim.telemetry.aircraft
-    calls = []
-    for i, a in enumerate(sc.aircraft):
-        trim = capture_trim(sim.vehicles[i].fdm)
-        g = runner.gains[a.name]
-        if a.role is Role.LEADER:
-            ctl = LeaderAutopilot(g.leader, trim)
-            cmd, _ = runner.leader_script.command(0.0)
-            calls.append(lambda ctl=ctl, i=i, cmd=cmd: ctl.update(rows[i], cmd, sc.dt_s))
-        else:
-            ctl = StationKeeper(g.trailer, trim)
-            script = runner.trailer_scripts[a.name]
-            L = sc.index(a.leader)
-            off, rate, _ = script.command(0.0)
-            calls.append(lambda ctl=ctl, i=i, L=L, off=off, rate=rate: ctl.update(rows[i], rows[L], off, rate, sc.dt_s))
+def _autopilot_us(loop: StepLoop, loops: int = 2000) -> float:
+    """The built-in autopilots of every aircraft, once, on the loop's current rows."""
+    out = np.empty_like(loop.builtin_controls)
+    sense, t = loop.autopilots.sense, loop.t_s
+    sense(t, out)
     t0 = time.perf_counter()
     for _ in range(loops):
-        for c in calls:
-            c()
+        sense(t, out)
     return (time.perf_counter() - t0) / loops * 1e6

@@ -15,19 +15,24 @@ def run(args: argparse.Namespace) -> int:
     pr = path_bench.run(path_bench.DEFAULT_SCENARIO, accuracy=False)
     if args.json:
         d = r.as_dict()
-        keys = ("scenario", "bare_us_per_step", "cosim_us_per_step", "ratio", "realtime_factor",
-                "coupling_us_per_pair")
+        keys = ("scenario", "bare_us_per_step", "loop_us_per_step", "loop_ratio", "session_us_per_step",
+                "env_steps_per_s", "cosim_us_per_step", "ratio", "realtime_factor", "coupling_us_per_pair")
         print(json.dumps({**{k: d[k] for k in keys}, **{k: v for k, v in d.items() if k not in keys},
                           "path_mode": pr.as_dict()}, indent=2))
         return 0
-    print(f"co-simulation step, scenario {r.scenario!r} (median of {args.repeats} interleaved repeats)")
+    print(f"the step loop of `run`, scenario {r.scenario!r} (median of {args.repeats} interleaved repeats)")
     print(f"  bare lockstep (FDMs alone)      {r.bare_us_per_step:8.2f} us/step")
-    print(f"  full co-simulation              {r.cosim_us_per_step:8.2f} us/step   ratio {r.ratio:.2f}"
+    print(f"  the loop run uses               {r.loop_us_per_step:8.2f} us/step   ratio {r.loop_ratio:.2f}"
           f"   {r.realtime_factor:.0f}x real time")
     print(f"    of which recording (MCAP)     {r.record_us_per_step:8.2f} us/step   "
           f"+{100 * r.recording_overhead:.0f}% (writer caught up {r.record_finish_s:.2f} s after)")
+    print(f"    of which autopilots           {r.autopilot_us_per_step:8.2f} us/step")
+    print(f"  Session, one Python controller  {r.session_us_per_step:8.2f} us/step   "
+          f"{r.session_overhead_us:+.2f} us against the loop")
+    print(f"  Gymnasium env, agent_hz 30      {r.env_steps_per_s:8.0f} env steps/s")
     print(f"  coupling kernel per pair        {r.coupling_us_per_pair:8.2f} us")
-    print(f"  autopilots (not in either loop) {r.autopilot_us_per_step:8.2f} us/step")
+    print(f"  whole runs of {r.run_seconds:g} s             {r.run_wall_s_record:8.2f} s recorded, "
+          f"{r.run_wall_s_no_record:.2f} s not ({r.run_wall_ratio:.2f}x)")
     print(f"  path-mode wake bridge           {pr.path_us_per_step:8.2f} us/step   "
           f"{pr.ratio:.2f}x the straight bridge ({pr.straight_us_per_step:.2f} us), "
           f"{pr.history_s:g} s history, scenario {pr.scenario!r}")

@@ -28,13 +28,12 @@ from typing import TYPE_CHECKING
 
 from jsbsim_wake import units
 from jsbsim_wake.errors import InputError, ModelError
+from jsbsim_wake.units import KG_PER_LB
 
 if TYPE_CHECKING:  # jsbsim is only needed for type names here
     import jsbsim
 
 
-#: Avoirdupois pound (mass), kg; only fuel flow needs it, so it lives here.
-_KG_PER_LB = 0.45359237
 
 
 class Unit(enum.Enum):
@@ -50,7 +49,7 @@ class Unit(enum.Enum):
     PSF = ("lbf/ft^2", units.PA_PER_PSF)
     LBF = ("lbf", units.N_PER_LBF)
     LBF_FT = ("lbf ft", units.NM_PER_LBFFT)
-    LB_S = ("lb/s", _KG_PER_LB)
+    LB_S = ("lb/s", KG_PER_LB)
     S = ("s", 1.0)
     NORM = ("normalised", 1.0)
     NONE = ("1", 1.0)

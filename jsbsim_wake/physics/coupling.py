@@ -31,6 +31,7 @@ from __future__ import annotations
 import math
 from collections.abc import Sequence
 from dataclasses import dataclass
+from enum import IntEnum
 
 import numpy as np
 from numba import njit
@@ -43,17 +44,66 @@ from jsbsim_wake.physics.geometry import (Geometry, effective_tips_b, gradient_l
 from jsbsim_wake.physics.line_integrals import line_moments
 from jsbsim_wake.physics.vortex import VortexSpec, core_parameters
 
-#: Columns of the generator state rows passed to :func:`evaluate`.
-GEN_N, GEN_E, GEN_D, GEN_PHI, GEN_THETA, GEN_PSI, GEN_ALPHA, GEN_BETA, GEN_V, GEN_GAMMA = range(10)
-GEN_STATE_SIZE = 10
-#: Columns of the per-generator diagnostics written by :func:`evaluate`.
-DIAG_TAU, DIAG_GAMMA, DIAG_RC, DIAG_DIST = range(4)
-DIAG_SIZE = 4
-#: Layout of the result vector written by :func:`evaluate`.
-OUT_WIND = slice(0, 3)
-OUT_GRADIENTS = slice(3, 9)
-OUT_RATES = slice(9, 12)
-OUT_SIZE = 12
+class RX(IntEnum):
+    """Columns of the receiver state row passed to :func:`evaluate` (m, rad)."""
+
+    N_M = 0
+    E_M = 1
+    D_M = 2
+    PHI_RAD = 3
+    THETA_RAD = 4
+    PSI_RAD = 5
+
+
+class GEN(IntEnum):
+    """Columns of the generator state rows passed to :func:`evaluate` (m, rad, m/s, m^2/s)."""
+
+    N_M = 0
+    E_M = 1
+    D_M = 2
+    PHI_RAD = 3
+    THETA_RAD = 4
+    PSI_RAD = 5
+    ALPHA_RAD = 6
+    BETA_RAD = 7
+    AIRSPEED_MPS = 8
+    GAMMA_M2_S = 9
+
+
+class DIAG(IntEnum):
+    """Columns of the per-generator diagnostics written by :func:`evaluate`."""
+
+    TAU_S = 0
+    GAMMA_M2_S = 1
+    CORE_RADIUS_M = 2
+    FILAMENT_DIST_M = 3
+
+
+class OUT(IntEnum):
+    """Layout of the result vector written by :func:`evaluate`: wind_b, gradients, rates."""
+
+    WIND_BX_MPS = 0
+    WIND_BY_MPS = 1
+    WIND_BZ_MPS = 2
+    DWX_DY_PER_S = 3
+    DWX_DZ_PER_S = 4
+    DWY_DX_PER_S = 5
+    DWY_DZ_PER_S = 6
+    DWZ_DX_PER_S = 7
+    DWZ_DY_PER_S = 8
+    P_RAD_S = 9
+    Q_RAD_S = 10
+    R_RAD_S = 11
+
+
+GEN_N, GEN_E, GEN_D, GEN_PHI, GEN_THETA, GEN_PSI, GEN_ALPHA, GEN_BETA, GEN_V, GEN_GAMMA = (int(c) for c in GEN)
+GEN_STATE_SIZE = len(GEN)
+DIAG_TAU, DIAG_GAMMA, DIAG_RC, DIAG_DIST = (int(c) for c in DIAG)
+DIAG_SIZE = len(DIAG)
+OUT_WIND = slice(OUT.WIND_BX_MPS, OUT.WIND_BZ_MPS + 1)
+OUT_GRADIENTS = slice(OUT.DWX_DY_PER_S, OUT.DWZ_DY_PER_S + 1)
+OUT_RATES = slice(OUT.P_RAD_S, OUT.R_RAD_S + 1)
+OUT_SIZE = len(OUT)
 
 
 @dataclass(frozen=True)

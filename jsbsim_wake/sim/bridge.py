@@ -21,12 +21,12 @@ from enum import IntEnum
 import numpy as np
 from numba import njit
 
-from jsbsim_wake.physics.coupling import DIAG_SIZE, OUT_SIZE, evaluate
+from jsbsim_wake.physics.coupling import DIAG, DIAG_SIZE, GEN, GEN_STATE_SIZE, OUT, OUT_SIZE, RX, evaluate
 from jsbsim_wake.physics.frames import (R_b_from_ned, euler_from_R_b_from_ned, matmul3, matmul3_T,
                                         matTvec3, matvec3)
 from jsbsim_wake.physics.geodesy import R_ned_from_ecef
-from jsbsim_wake.sim.telemetry import AC
-from jsbsim_wake.units import FT_PER_M, KG_M3_PER_SLUG_FT3, M_PER_FT, N_PER_LBF
+from jsbsim_wake.sim.telemetry import AC, N_PAIR
+from jsbsim_wake.units import FT_PER_M, KG_M3_PER_SLUG_FT3, KG_PER_LB, M_PER_FT, N_PER_LBF
 
 
 class RAW(IntEnum):
@@ -63,8 +63,7 @@ class RAW(IntEnum):
 
 
 N_RAW = len(RAW)
-AC_REL_X = int(AC.REL_X_M)
-LB_TO_KG = 0.45359237
+RX_STATE_SIZE = len(RX)
 
 
 @njit(cache=True)
@@ -88,41 +87,42 @@ def bridge_step(raw, origin_ecef_m, R_ned0_from_ecef, tips_b, effective_span_m, 
     tel, tel_pairs, tel_fil: the telemetry arrays (see sim.telemetry).
     """
     n = raw.shape[0]
-    ecef = raw[:, 4:7] * M_PER_FT
+    ecef = raw[:, RAW.ECEF_X_FT:RAW.ECEF_Z_FT + 1] * M_PER_FT
     R_ned_from_ecef_all = np.empty((n, 3, 3))
     R_b_from_ecef = np.empty((n, 3, 3))
     for i in range(n):
-        R_ned_from_ecef_all[i] = R_ned_from_ecef(raw[i, 1], raw[i, 2])
-        R_b_from_ecef[i] = matmul3(R_b_from_ned(raw[i, 10], raw[i, 11], raw[i, 12]), R_ned_from_ecef_all[i])
+        R_ned_from_ecef_all[i] = R_ned_from_ecef(raw[i, RAW.LAT_RAD], raw[i, RAW.LON_RAD])
+        R_b_from_ecef[i] = matmul3(R_b_from_ned(raw[i, RAW.PHI_RAD], raw[i, RAW.THETA_RAD], raw[i, RAW.PSI_RAD]),
+                                   R_ned_from_ecef_all[i])
     gamma = np.empty(n)
     for k in range(n):
-        V = raw[k, 18] * M_PER_FT
-        rho = raw[k, 20] * KG_M3_PER_SLUG_FT3
-        lift = raw[k, 21] * N_PER_LBF
+        V = raw[k, RAW.VT_FPS] * M_PER_FT
+        rho = raw[k, RAW.RHO_SLUG_FT3] * KG_M3_PER_SLUG_FT3
+        lift = raw[k, RAW.LIFT_LBF] * N_PER_LBF
         gamma[k] = lift / (rho * V * effective_span_m[k]) if V > 0.0 and rho > 0.0 else 0.0
     out = np.empty(OUT_SIZE)
     diag = np.empty((1, DIAG_SIZE))
-    rx_state = np.zeros(6)
-    gen_state = np.empty((1, 10))
+    rx_state = np.zeros(RX_STATE_SIZE)
+    gen_state = np.empty((1, GEN_STATE_SIZE))
     gen_tips = np.empty((1, 2, 3))
     x_w_b = np.empty(3)
     for i in range(n):
-        R_bi = R_b_from_ned(raw[i, 10], raw[i, 11], raw[i, 12])
+        R_bi = R_b_from_ned(raw[i, RAW.PHI_RAD], raw[i, RAW.THETA_RAD], raw[i, RAW.PSI_RAD])
         acc = np.zeros(OUT_SIZE)
-        rx_state[3] = raw[i, 10]
-        rx_state[4] = raw[i, 11]
-        rx_state[5] = raw[i, 12]
+        rx_state[RX.PHI_RAD] = raw[i, RAW.PHI_RAD]
+        rx_state[RX.THETA_RAD] = raw[i, RAW.THETA_RAD]
+        rx_state[RX.PSI_RAD] = raw[i, RAW.PSI_RAD]
         for k in range(n):
-            for c in range(4):
+            for c in range(N_PAIR):
                 tel_pairs[i, k, c] = np.nan
             if k == i or not wake_on:
                 continue
             rel = matvec3(R_ned_from_ecef_all[i], ecef[k] - ecef[i])
             R_bk_in_ned_i = matmul3_T(R_b_from_ecef[k], R_ned_from_ecef_all[i])
-            V_k = raw[k, 18] * M_PER_FT
+            V_k = raw[k, RAW.VT_FPS] * M_PER_FT
             # vortex age first: a generator that is not ahead induces nothing (pairs stay NaN)
-            ca, sa = math.cos(raw[k, 16]), math.sin(raw[k, 16])
-            cb, sb = math.cos(raw[k, 17]), math.sin(raw[k, 17])
+            ca, sa = math.cos(raw[k, RAW.ALPHA_RAD]), math.sin(raw[k, RAW.ALPHA_RAD])
+            cb, sb = math.cos(raw[k, RAW.BETA_RAD]), math.sin(raw[k, RAW.BETA_RAD])
             x_w_b[0] = ca * cb
             x_w_b[1] = sb
             x_w_b[2] = sa * cb
@@ -130,67 +130,66 @@ def bridge_step(raw, origin_ecef_m, R_ned0_from_ecef, tips_b, effective_span_m, 
             if V_k <= 0.0 or rel[0] * x_w[0] + rel[1] * x_w[1] + rel[2] * x_w[2] <= 0.0:
                 continue
             phi, theta, psi = euler_from_R_b_from_ned(R_bk_in_ned_i)
-            gen_state[0, 0] = rel[0]
-            gen_state[0, 1] = rel[1]
-            gen_state[0, 2] = rel[2]
-            gen_state[0, 3] = phi
-            gen_state[0, 4] = theta
-            gen_state[0, 5] = psi
-            gen_state[0, 6] = raw[k, 16]
-            gen_state[0, 7] = raw[k, 17]
-            gen_state[0, 8] = V_k
-            gen_state[0, 9] = gamma[k]
+            gen_state[0, GEN.N_M] = rel[0]
+            gen_state[0, GEN.E_M] = rel[1]
+            gen_state[0, GEN.D_M] = rel[2]
+            gen_state[0, GEN.PHI_RAD] = phi
+            gen_state[0, GEN.THETA_RAD] = theta
+            gen_state[0, GEN.PSI_RAD] = psi
+            gen_state[0, GEN.ALPHA_RAD] = raw[k, RAW.ALPHA_RAD]
+            gen_state[0, GEN.BETA_RAD] = raw[k, RAW.BETA_RAD]
+            gen_state[0, GEN.AIRSPEED_MPS] = V_k
+            gen_state[0, GEN.GAMMA_M2_S] = gamma[k]
             gen_tips[0] = tips_b[k]
             evaluate(rx_state, segments_b[i], w_alpha[i], w_beta[i], lengths_m[i], rate_terms,
                      model_code, core_coefficient, viscosity_m2_s, gen_state, gen_tips, out, diag)
-            if diag[0, 0] > 0.0:
+            if diag[0, DIAG.TAU_S] > 0.0:
                 acc += out
-            for c in range(4):
+            for c in range(N_PAIR):
                 tel_pairs[i, k, c] = diag[0, c]
-        wind_ned = matTvec3(R_bi, acc[0:3])
+        wind_ned = matTvec3(R_bi, acc[OUT.WIND_BX_MPS:OUT.WIND_BZ_MPS + 1])
         for j in range(3):
             gust_ned_fps[i, j] = wind_ned[j] * FT_PER_M
-            rates_eff[i, j] = acc[9 + j]
+            rates_eff[i, j] = acc[OUT.P_RAD_S + j]
         # telemetry
         pos = matvec3(R_ned0_from_ecef, ecef[i] - origin_ecef_m)
         t = tel[i]
-        t[0] = raw[i, 0]
-        t[1] = raw[i, 1]
-        t[2] = raw[i, 2]
-        t[3] = raw[i, 3] * M_PER_FT
-        t[4] = pos[0]
-        t[5] = pos[1]
-        t[6] = pos[2]
+        t[AC.T_S] = raw[i, RAW.T_S]
+        t[AC.LAT_RAD] = raw[i, RAW.LAT_RAD]
+        t[AC.LON_RAD] = raw[i, RAW.LON_RAD]
+        t[AC.ALT_M] = raw[i, RAW.H_SL_FT] * M_PER_FT
         for j in range(3):
-            t[7 + j] = raw[i, 7 + j] * M_PER_FT
-            t[10 + j] = raw[i, 10 + j]
-            t[13 + j] = raw[i, 13 + j]
-        t[16] = raw[i, 16]
-        t[17] = raw[i, 17]
-        t[18] = raw[i, 18] * M_PER_FT
-        t[19] = raw[i, 19] * M_PER_FT
-        for j in range(4):
-            t[20 + j] = raw[i, 22 + j]
-        t[24] = raw[i, 26] * N_PER_LBF
-        t[25] = raw[i, 27] * LB_TO_KG
+            t[AC.N_M + j] = pos[j]
+            t[AC.VN_MPS + j] = raw[i, RAW.VN_FPS + j] * M_PER_FT
+            t[AC.PHI_RAD + j] = raw[i, RAW.PHI_RAD + j]
+            t[AC.P_RAD_S + j] = raw[i, RAW.P_RAD_S + j]
+        t[AC.ALPHA_RAD] = raw[i, RAW.ALPHA_RAD]
+        t[AC.BETA_RAD] = raw[i, RAW.BETA_RAD]
+        t[AC.VTAS_MPS] = raw[i, RAW.VT_FPS] * M_PER_FT
+        t[AC.VCAS_MPS] = raw[i, RAW.VC_FPS] * M_PER_FT
+        t[AC.AILERON_CMD] = raw[i, RAW.AILERON]
+        t[AC.ELEVATOR_CMD] = raw[i, RAW.ELEVATOR]
+        t[AC.RUDDER_CMD] = raw[i, RAW.RUDDER]
+        t[AC.THROTTLE_CMD] = raw[i, RAW.THROTTLE]
+        t[AC.THRUST_N] = raw[i, RAW.THRUST_LBF] * N_PER_LBF
+        t[AC.FUEL_FLOW_KG_S] = raw[i, RAW.FUEL_FLOW_LB_S] * KG_PER_LB
         for j in range(3):
-            t[26 + j] = acc[j]
-            t[29 + j] = wind_ned[j]
+            t[AC.WIND_BX_MPS + j] = acc[OUT.WIND_BX_MPS + j]
+            t[AC.WIND_N_MPS + j] = wind_ned[j]
+            t[AC.P_EFF_RAD_S + j] = acc[OUT.P_RAD_S + j]
         for j in range(6):
-            t[32 + j] = acc[3 + j]
-        for j in range(3):
-            t[38 + j] = acc[9 + j]
+            t[AC.DWX_DY_PER_S + j] = acc[OUT.DWX_DY_PER_S + j]
         L = leader_index[i]
         if L >= 0:
             d = matvec3(R_ned_from_ecef_all[L], ecef[i] - ecef[L])
-            cps, sps = math.cos(raw[L, 12]), math.sin(raw[L, 12])
-            t[AC_REL_X] = -(cps * d[0] + sps * d[1])
-            t[AC_REL_X + 1] = -sps * d[0] + cps * d[1]
-            t[AC_REL_X + 2] = d[2]
+            cps, sps = math.cos(raw[L, RAW.PSI_RAD]), math.sin(raw[L, RAW.PSI_RAD])
+            t[AC.REL_X_M] = -(cps * d[0] + sps * d[1])
+            t[AC.REL_Y_M] = -sps * d[0] + cps * d[1]
+            t[AC.REL_Z_M] = d[2]
         # filaments of aircraft i as a generator, in the run's NED frame
         R_ned0_from_bi = matmul3_T(R_ned0_from_ecef, R_b_from_ecef[i])
-        ca, sa = math.cos(raw[i, 16]), math.sin(raw[i, 16])
-        cb, sb = math.cos(raw[i, 17]), math.sin(raw[i, 17])
+        ca, sa = math.cos(raw[i, RAW.ALPHA_RAD]), math.sin(raw[i, RAW.ALPHA_RAD])
+        cb, sb = math.cos(raw[i, RAW.BETA_RAD]), math.sin(raw[i, RAW.BETA_RAD])
         x_w_b = np.array([ca * cb, sb, sa * cb])
         x_w_ned0 = matvec3(R_ned0_from_bi, x_w_b)
         for f in range(2):

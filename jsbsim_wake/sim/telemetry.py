@@ -90,6 +90,10 @@ class PAIR(IntEnum):
     FILAMENT_DIST_M = 3     #: distance from the receiver c.m. to the nearest filament, m
 
 
+N_AC = len(AC)
+N_PAIR = len(PAIR)
+
+
 @dataclass
 class Telemetry:
     """Arrays the engine overwrites at every step (see the module docstring)."""
