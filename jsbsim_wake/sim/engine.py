@@ -32,6 +32,7 @@ from jsbsim_wake.physics.geometry import effective_tips_b
 from jsbsim_wake.physics.path_wake import PathWakeConfig
 from jsbsim_wake.scenario import WakeMode
 from jsbsim_wake.sim.bridge import N_RAW, RAW, bridge_step
+from jsbsim_wake.sim.io_layout import IoLayout, pack_controls, pack_wake, raw_from_reads
 from jsbsim_wake.sim.telemetry import Telemetry
 from jsbsim_wake.sim.vehicle import Vehicle, geometry_from_metrics
 from jsbsim_wake.units import FT_PER_M
@@ -91,7 +92,7 @@ class CoSimulation:
         self._nu = model.vortex.nu_or_nan
         self._code = model.vortex.code
         self.raw = np.zeros((n, N_RAW))
-        self._raw_flat = self.raw.reshape(-1)          # a view: one assignment fills every row
+        self.io = IoLayout(self.vehicles)
         self._runs = [v.fdm.run for v in self.vehicles]
         self._wake_setters = [v.wake_setters for v in self.vehicles]
         self.gust_ned_fps = np.zeros((n, 3))
@@ -191,11 +192,18 @@ class CoSimulation:
 
     # ------------------------------------------------------------------ a step
     def read_states(self) -> None:
-        """Every aircraft's raw state (JSBSim units) into :attr:`raw`, in one assignment."""
-        vals: list[float] = []
-        for v in self.vehicles:
-            vals += v.raw_values()
-        self._raw_flat[:] = vals
+        """Every aircraft's raw state (JSBSim units) into :attr:`raw`."""
+        io = self.io
+        io.reads[:] = [g() for g in io.getters]
+        raw_from_reads(io.reads, io.read_map, self.raw)
+
+    def write_all(self, controls: np.ndarray) -> None:
+        """Every aircraft's controls (n, 4; columns CTRL), effective wind and wake rates."""
+        io = self.io
+        pack_controls(controls, io.write_map, io.writes)
+        pack_wake(self.gust_ned_fps, self.rates_eff, io.write_map, io.writes)
+        for setter, value in zip(io.setters, io.writes.tolist()):
+            setter(value)
 
     def couple(self) -> None:
         """Bridge: wake on every receiver (and the telemetry), from the raw states."""

@@ -328,21 +328,17 @@ class StepLoop:
             if overrides:
                 for i, row in overrides.items():
                     controls[i] = row
-        for v, c in zip(sim.vehicles, controls.tolist()):
-            v.write_controls(c[0], c[1], c[2], c[3])
         if self._recorder is not None:
             self._recorder.record(tel)
         if self._stream is not None:
             self._stream.update(tel)
-        rows = tel.aircraft
-        self._stats.update(t)
-        if not np.isfinite(rows[:, AC.N_M:AC.R_RAD_S + 1]).all():
+        if not self._stats.update(t):
             raise RunFault("diverged: a state is not a number", t)
         if self.steps % CHECK_EVERY_STEPS == 0:
             self._check_limits(t)
             if self._progress is not None:
                 self._progress(t, self.duration_s)
-        sim.write_wake()
+        sim.write_all(controls)
         for v in sim.vehicles:
             if not v.run():
                 raise RunFault(f"JSBSim stopped aircraft {v.name!r}", t)

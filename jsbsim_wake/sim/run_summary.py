@@ -82,13 +82,14 @@ class RunStats:
         self.count = 0
         self._tel = tel
 
-    def update(self, t: float) -> None:
+    def update(self, t: float) -> bool:
+        """Accumulate the step at time ``t`` (s); False if a state is not a number."""
         self.n += 1
         self.t_last = t
         settled = t >= self.SETTLE_S
         if settled:
             self.count += 1
-        _accumulate(self._tel.aircraft, settled, self._acc, self.err2, self.thrust)
+        return _accumulate(self._tel.aircraft, settled, self._acc, self.err2, self.thrust)
 
     @property
     def min_sep(self) -> float:
@@ -120,34 +121,36 @@ class RunStats:
 
 @njit(cache=True)
 def _accumulate(rows, settled, acc, err2, thrust):
+    """One step of the statistics; returns whether every kinematic state is finite."""
     n = rows.shape[0]
+    finite = True
     for i in range(n):
+        for c in range(AC.N_M, AC.R_RAD_S + 1):
+            if not math.isfinite(rows[i, c]):
+                finite = False
         for j in range(i + 1, n):
             d2 = 0.0
             for c in range(3):
-                dx = rows[i, _N + c] - rows[j, _N + c]
+                dx = rows[i, AC.N_M + c] - rows[j, AC.N_M + c]
                 d2 += dx * dx
             if math.sqrt(d2) < acc[0]:
                 acc[0] = math.sqrt(d2)
         for c in range(3):
-            w = abs(rows[i, _WIND + c])
+            w = abs(rows[i, AC.WIND_BX_MPS + c])
             if w > acc[1]:
                 acc[1] = w
-        p = abs(rows[i, _PEFF])
+        p = abs(rows[i, AC.P_EFF_RAD_S])
         if p > acc[2]:
             acc[2] = p
         if settled:
             e2 = 0.0
             for c in range(3):
-                e = rows[i, _REL + c] - rows[i, _CMD + c]
+                e = rows[i, AC.REL_X_M + c] - rows[i, AC.CMD_X_M + c]
                 if not math.isnan(e):
                     e2 += e * e
             err2[i] += e2
-            thrust[i] += rows[i, _THRUST]
-
-
-_N, _WIND, _PEFF, _REL, _CMD, _THRUST = (int(AC.N_M), int(AC.WIND_BX_MPS), int(AC.P_EFF_RAD_S),
-                                         int(AC.REL_X_M), int(AC.CMD_X_M), int(AC.THRUST_N))
+            thrust[i] += rows[i, AC.THRUST_N]
+    return finite
 
 
 def model_text(sc: Scenario, opts: RunOptions) -> str:

@@ -1,8 +1,9 @@
 """One aircraft of a co-simulation: its FDM, its checked property nodes, its I/O.
 
-The hot path never looks a property up by name: :meth:`Vehicle.raw_values`
-fills a row of :class:`~jsbsim_wake.sim.bridge.RAW` from cached nodes and
-:meth:`Vehicle.write_wake` writes the gust channel and the wake rates.
+The hot path never looks a property up by name: :attr:`Vehicle.getters` and
+:attr:`Vehicle.setters` are the cached nodes' bound methods, laid out by
+:mod:`~jsbsim_wake.sim.io_layout`, and the co-simulation calls them all in
+one flat loop per step.
 """
 
 from __future__ import annotations
@@ -69,6 +70,20 @@ class Vehicle:
         self._fdm_run = fdm.run
         self._controls = [nodes[P.AILERON_CMD], nodes[P.ELEVATOR_CMD], nodes[P.RUDDER_CMD]]
         self._agl = nodes[P.ALT_AGL_FT].get_double_value
+        #: the flat write list (:mod:`~jsbsim_wake.sim.io_layout`): aileron, elevator, rudder,
+        #: every engine's throttle, gust N, E, D (ft/s), wake p, q, r (rad/s)
+        self.setters = ([n.set_double_value for n in self._controls]
+                        + [n.set_double_value for n in self._throttle] + self._gust_set + self._rate_set)
+
+    @property
+    def getters(self) -> list:
+        """The flat read list (:mod:`~jsbsim_wake.sim.io_layout`)."""
+        return list(self._getters)
+
+    @property
+    def has_fuel(self) -> bool:
+        """Whether every engine has a fuel-flow property."""
+        return self._has_fuel
 
     @staticmethod
     def wake_props() -> tuple[Prop, ...]:
@@ -80,19 +95,6 @@ class Vehicle:
     @property
     def fdm(self):
         return self.model.fdm
-
-    def raw_values(self) -> list[float]:
-        """The raw row (columns :class:`RAW`) as a list, read from the cached nodes."""
-        vals = [g() for g in self._getters]
-        k, ne = self._n_direct, self.n_engines
-        if not ne:
-            return vals[:k] + [math.nan, math.nan, math.nan]
-        thrust = sum(vals[k + 1:k + 1 + ne])
-        fuel = sum(vals[k + 1 + ne:]) if self._has_fuel else math.nan
-        del vals[k + 1:]
-        vals.append(thrust)
-        vals.append(fuel)
-        return vals
 
     def agl_m(self) -> float:
         """Height above the terrain, m."""
