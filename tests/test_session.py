@@ -159,25 +159,41 @@ def test_reset_with_the_same_seed_repeats_the_episode_bit_for_bit() -> None:
     assert not np.array_equal(a, b)
 
 
-CONTROLLER = '''
-"""A residual controller: the built-in autopilot plus extra roll damping."""
-from jsbsim_wake import Controls
+README = Path(__file__).resolve().parents[1] / "README.md"
 
-RETURNED = []   # (t_s, aileron) of every step, for the test
+
+def readme_example(name: str) -> str:
+    """The code block after ``<!-- example: name -->`` in the README."""
+    text = README.read_text()
+    start = text.index(f"<!-- example: {name} -->")
+    body = text[start:].split("```python\n", 1)[1]
+    return body.split("```", 1)[0]
+
+
+SPY = '''
+"""Wraps the README's controller and keeps what it returned, for the test."""
+from my_controller import make as _make
+
+RETURNED = []
 
 
 def make(ctx):
-    k_p = 0.05          # aileron per rad/s of roll rate
-    assert ctx.aircraft == "receiver" and ctx.dt_s > 0
+    fly = _make(ctx)
 
-    def fly(obs):
-        b = obs.builtin_controls
-        p_rad_s = obs.rates_b_rad_s[0]
-        aileron = max(-1.0, min(1.0, b.aileron - k_p * p_rad_s))
-        RETURNED.append((obs.t_s, aileron))
-        return Controls(aileron, b.elevator, b.rudder, b.throttle)
-    return fly
+    def spy(obs):
+        c = fly(obs)
+        RETURNED.append((obs.t_s, c.aileron))
+        return c
+    return spy
 '''
+
+
+def test_readme_session_example_runs(tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> None:
+    code = readme_example("session").replace("duration_s=60", "duration_s=2")
+    monkeypatch.chdir(tmp_path)
+    exec(compile(code, "README session example", "exec"), {})
+    run = load_run(tmp_path / "run.mcap")
+    assert run.complete and run.status == "completed"
 
 
 def _scenario_with_controller(tmp_path: Path, ref: str) -> Path:
@@ -190,8 +206,10 @@ def _scenario_with_controller(tmp_path: Path, ref: str) -> Path:
     return path
 
 
-def test_controller_named_by_the_scenario_flies_from_the_cli_and_the_api(tmp_path: Path) -> None:
-    (tmp_path / "my_controller.py").write_text(textwrap.dedent(CONTROLLER))
+def test_controller_named_by_the_scenario_flies_from_the_cli_and_the_api(
+        tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> None:
+    (tmp_path / "my_controller.py").write_text(readme_example("controller"))
+    (tmp_path / "spy_controller.py").write_text(textwrap.dedent(SPY))
     scenario = _scenario_with_controller(tmp_path, "my_controller:make")
     elsewhere = tmp_path / "cwd"
     elsewhere.mkdir()
@@ -199,10 +217,14 @@ def test_controller_named_by_the_scenario_flies_from_the_cli_and_the_api(tmp_pat
     assert r.returncode == 0, r.stderr
     assert "receiver" in r.stdout
     # in-process: the recorded aileron is what the controller returned at the step before
+    assert load_run(elsewhere / "cli.mcap").status == "completed"
     out = tmp_path / "api.mcap"
-    jw.Runner(jw.load_scenario(str(scenario)), jw.RunOptions(duration_s=3.0, out_path=out)).run()
-    import my_controller   # loaded by the step loop from beside the scenario file
-    returned = np.array(my_controller.RETURNED)
+    spied = _scenario_with_controller(tmp_path, "spy_controller:make")
+    monkeypatch.syspath_prepend(str(tmp_path))
+    summary = jw.Runner(jw.load_scenario(str(spied)), jw.RunOptions(duration_s=3.0, out_path=out)).run()
+    assert summary.ok, summary.reason
+    import spy_controller   # loaded by the step loop from beside the scenario file
+    returned = np.array(spy_controller.RETURNED)
     assert len(returned) == 360
     state = load_run(out).topic("receiver", AircraftTopic.STATE)
     np.testing.assert_array_equal(state["aileron_cmd"][1:], returned[:-1, 1])
