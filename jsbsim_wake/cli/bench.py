@@ -9,6 +9,8 @@ import json
 def run(args: argparse.Namespace) -> int:
     if args.coupling:
         return _coupling(args)
+    if args.scaling:
+        return _scaling(args)
     from jsbsim_wake.bench import cosim
     from jsbsim_wake.bench import path as path_bench
     r = cosim.run(args.scenario, repeats=args.repeats)
@@ -39,6 +41,20 @@ def run(args: argparse.Namespace) -> int:
     return 0
 
 
+def _scaling(args: argparse.Namespace) -> int:
+    from jsbsim_wake.bench import scaling
+    r = scaling.run(repeats=args.repeats)
+    if args.json:
+        print(json.dumps({"scaling": r.as_dict()}, indent=2))
+        return 0
+    print("the step loop against the number of aircraft (paper-UAV echelon, wake and full recording on)")
+    print(f"{'aircraft':>9}{'loop us/step':>15}{'bare us/step':>15}{'real time':>12}")
+    for n, lu, bu, rt in zip(r.n_aircraft, r.loop_us_per_step, r.bare_us_per_step, r.realtime_factor):
+        print(f"{n:>9}{lu:>15.1f}{bu:>15.1f}{rt:>11.0f}x")
+    print(f"marginal cost of an added aircraft: {r.marginal_us_per_aircraft:.1f} us/step")
+    return 0
+
+
 def _coupling(args: argparse.Namespace) -> int:
     from jsbsim_wake.bench import coupling as cb
     rows = cb.run(repeats=args.repeats, accuracy=not args.no_accuracy)
@@ -65,6 +81,8 @@ def register(sub: argparse._SubParsersAction) -> None:
                                    "coupling core per vortex model with its error against quadrature.")
     p.add_argument("--json", action="store_true", help="print the results as JSON")
     p.add_argument("--coupling", action="store_true", help="benchmark the coupling core per vortex model")
+    p.add_argument("--scaling", action="store_true",
+                   help="the step loop for 2, 4 and 8 aircraft (wake and recording on)")
     p.add_argument("--scenario", default="refueling", help="scenario of the co-simulation bench")
     p.add_argument("--repeats", type=int, default=7, help="timing repeats (median is reported)")
     p.add_argument("--no-accuracy", action="store_true", help="with --coupling: skip the error check")
