@@ -25,6 +25,7 @@ missing keys, and non-numbers, raise :class:`InputError` naming the key.
 
 from __future__ import annotations
 
+import functools
 import math
 import tomllib
 import typing
@@ -172,11 +173,17 @@ def available() -> tuple[str, ...]:
     return tuple(sorted(p.stem for p in gains_dir().glob("*.toml")))
 
 
+@functools.cache
+def _type_hints(cls: type) -> dict[str, Any]:
+    # resolving the string annotations compiles them: once per class, not once per file read
+    return typing.get_type_hints(cls)
+
+
 def _build(cls: type, table: Any, where: str) -> Any:
     """Make dataclass ``cls`` from a TOML table; errors name ``where.key``."""
     if not isinstance(table, dict):
         raise InputError(f"{where}: must be a table")
-    hints = typing.get_type_hints(cls)
+    hints = _type_hints(cls)
     known = {f.name: f for f in fields(cls)}
     for key in table:
         if key not in known:

@@ -18,6 +18,8 @@ failed load raises :class:`ModelError` quoting JSBSim's last message.
 
 from __future__ import annotations
 
+import atexit
+
 import enum
 import os
 import shutil
@@ -167,6 +169,48 @@ def _stage(loc: ModelLocation, root: ET.Element, tmp: Path) -> Path:
     return staged
 
 
+class _StagingArea:
+    """One folder per process for the staged (wake-aware) models, removed at exit.
+
+    Parsing, transforming and writing a model costs tens of milliseconds; a
+    sweep or an RL environment loads the same models again for every run, so
+    each model is staged once per process (keyed by its file and modification
+    time) and JSBSim loads every later instance from there.
+    """
+
+    def __init__(self) -> None:
+        self._root: Path | None = None
+        self._staged: dict[tuple, tuple[Path, object, tuple[str, ...]]] = {}
+
+    def get(self, loc: ModelLocation, wake_aware: bool):
+        key = (str(loc.xml_path.resolve()), loc.xml_path.stat().st_mtime_ns, wake_aware)
+        hit = self._staged.get(key)
+        if hit is not None and hit[0].is_dir():
+            return hit
+        if self._root is None or not self._root.is_dir():
+            self._root = Path(tempfile.mkdtemp(prefix="jsbsim_wake_"))
+            atexit.register(shutil.rmtree, self._root, True)
+        root = _parse(loc.xml_path, f"aircraft {loc.name!r}:")
+        removed = []
+        for tag in _IO_TAGS:
+            for el in root.findall(tag):
+                root.remove(el)
+                removed.append(tag)
+        report = make_wake_aware(root, loc.name, loc.xml_path.name, _resolver(loc)) if wake_aware else None
+        folder = Path(tempfile.mkdtemp(dir=self._root))
+        _stage(loc, root, folder)
+        self._staged[key] = hit = (folder, report, tuple(removed))
+        return hit
+
+
+_STAGING = _StagingArea()
+
+
+def _staged(loc: ModelLocation, wake_aware: bool):
+    """(aircraft folder holding the staged model, wake-aware report, removed I/O tags)."""
+    return _STAGING.get(loc, wake_aware)
+
+
 def load_model(name: str, *, user_dir: Path | None = None, wake_aware: bool = True,
                verbose: bool = False, dt_s: float | None = None) -> LoadedModel:
     """Find and load a model; return the FDM (not yet initialised: call run_ic).
@@ -178,24 +222,14 @@ def load_model(name: str, *, user_dir: Path | None = None, wake_aware: bool = Tr
     if dt_s is not None and not (dt_s > 0.0):
         raise InputError(f"dt_s: must be > 0, got {dt_s}")
     loc = find_model(name, user_dir)
-    root = _parse(loc.xml_path, f"aircraft {name!r}:")
-    removed = []
-    for tag in _IO_TAGS:
-        for el in root.findall(tag):
-            root.remove(el)
-            removed.append(tag)
-    report = None
-    if wake_aware:
-        report = make_wake_aware(root, name, loc.xml_path.name, _resolver(loc))
+    staged_dir, report, removed = _staged(loc, wake_aware)
     fdm = new_fdm(verbose)
-    with tempfile.TemporaryDirectory(prefix="jsbsim_wake_") as tmp:
-        _stage(loc, root, Path(tmp))
-        with captured_fds(verbose) as out:
-            fdm.set_aircraft_path(tmp)
-            ok = fdm.load_model(name)
+    with captured_fds(verbose) as out:
+        fdm.set_aircraft_path(str(staged_dir))
+        ok = fdm.load_model(name)
     if not ok:
         why = out.last_line() or "no message"
         raise ModelError(f"aircraft {name!r}: JSBSim could not load {loc.xml_path} ({why})")
     if dt_s is not None:
         fdm.set_dt(dt_s)
-    return LoadedModel(fdm, loc, report, tuple(removed))
+    return LoadedModel(fdm, loc, report, removed)

@@ -15,8 +15,9 @@ The redirection is process-wide: do not run it from two threads at once.
 from __future__ import annotations
 
 import ctypes
-import io
 import ctypes.util
+import functools
+import io
 import os
 import sys
 import tempfile
@@ -25,13 +26,20 @@ from contextlib import contextmanager, redirect_stderr, redirect_stdout
 from dataclasses import dataclass, field
 
 
+@functools.cache
+def _libc_fflush():
+    """libc's ``fflush``, looked up once (``find_library`` runs ``ldconfig``: 14 ms a call)."""
+    try:
+        return ctypes.CDLL(ctypes.util.find_library("c") or None).fflush
+    except (OSError, AttributeError):  # no libc (unusual platform): best effort
+        return None
+
+
 def _flush_c_stdio() -> None:
     """Flush C stdio buffers (std::cout is synced with them by default)."""
-    try:
-        libc = ctypes.CDLL(ctypes.util.find_library("c") or None)
-        libc.fflush(None)
-    except (OSError, AttributeError):  # no libc (unusual platform): best effort
-        pass
+    fflush = _libc_fflush()
+    if fflush is not None:
+        fflush(None)
 
 
 @dataclass
