@@ -36,7 +36,6 @@ from jsbsim_wake.physics.path_wake import (NEAR_FIELD_CODE, NearField, PathWakeC
                                            gather_vertices, path_evaluate)
 from jsbsim_wake.physics.vortex import core_parameters
 from jsbsim_wake.scenario import WakeMode, load_scenario
-from jsbsim_wake.sim.bridge import bridge_step
 from jsbsim_wake.sim.path_bridge import PathBridge
 
 
@@ -62,29 +61,22 @@ class PathBench:
 def run(scenario: str = DEFAULT_SCENARIO, steps: int = 600, config: PathWakeConfig | None = None,
         accuracy: bool = True) -> PathBench:
     """Measure the two bridges side by side (see the module docstring)."""
-    from jsbsim_wake.sim.run import RunOptions, Runner
+    from jsbsim_wake.sim.loop import StepLoop
+    from jsbsim_wake.sim.run_summary import RunOptions
     sc = load_scenario(scenario)
     cfg = config or sc.wake_path
-    runner = Runner(sc, RunOptions())
-    sim = runner.sim
-    sim.set_wake_mode(WakeMode.STRAIGHT)
-    sim.initialise(sc.atmosphere.wind_ned_mps)
+    # the loop flies straight mode; the path bridge runs beside it on the same states
+    loop = StepLoop(replace(sc, wake=WakeMode.STRAIGHT), RunOptions(duration_s=(steps + 2) * sc.dt_s))
+    if not loop.start():
+        raise RuntimeError(f"bench: {sc.name} did not start: {loop.reason}")
+    sim = loop.sim
     path = PathBridge(cfg, len(sim.vehicles), sim.dt_s, sim._span_eff, np.asarray(sc.atmosphere.wind_ned_mps))
-    tel = sim.telemetry
-
-    def straight() -> None:
-        bridge_step(sim.raw, sim.origin_ecef_m, sim.R_ned0_from_ecef, sim._tips, sim._span_eff,
-                    sim._segments, sim._w_alpha, sim._w_beta, sim._lengths, sim.model.rate_terms,
-                    sim._code, sim._k, sim._nu, sim.wake, tel.filament_length_m, sim._leader_index,
-                    sim.gust_ned_fps, sim.rates_eff, tel.aircraft, tel.pairs, tel.filaments_ned_m)
-
-    sim.read_states()
+    straight = sim.couple      # the straight bridge, as the loop calls it
     straight()
     path.couple(sim)      # compile / load caches; seeds the history
     t_straight, t_path, evals = [], [], []
     clock = time.perf_counter_ns
     for _ in range(steps):
-        sim.read_states()
         t0 = clock()
         straight()
         t1 = clock()
@@ -93,10 +85,9 @@ def run(scenario: str = DEFAULT_SCENARIO, steps: int = 600, config: PathWakeConf
         t_straight.append(t1 - t0)
         t_path.append(t2 - t1)
         evals.append(path.evaluations)
-        for i, v in enumerate(sim.vehicles):
-            v.write_wake(sim.gust_ned_fps[i], sim.rates_eff[i])
-        for v in sim.vehicles:
-            v.run()
+        loop.act()             # the next step (it re-senses with the straight bridge)
+        if loop.done:
+            raise RuntimeError(f"bench: {sc.name} stopped: {loop.reason}")
     s_us = float(np.median(t_straight)) / 1e3
     p_us = float(np.median(t_path)) / 1e3
     err = err_nm = math.nan
