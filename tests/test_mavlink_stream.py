@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import math
+import time
 from collections import defaultdict
 
 import pytest
@@ -32,6 +33,7 @@ def received():
         with MavlinkStreamer.open(f"udpout:127.0.0.1:{port}", telemetry=tel, sysids=SYSIDS) as link:
             mav = parser()
             t_s = 0.0
+            wall0_s = time.monotonic()
             for _ in range(30):   # read between chunks so the receive buffer never overflows
                 t_s = drive(link, tel, t_s, 10)
                 data, _ = read_datagrams(rx)
@@ -39,11 +41,12 @@ def received():
                     by_key[(msg.get_srcSystem(), msg.get_type())].append(msg)
                     headers.append(msg.get_header())
             stats = link.stats
-    return tel, by_key, headers, stats
+            wall_s = time.monotonic() - wall0_s
+    return tel, by_key, headers, stats, wall_s
 
 
 def test_every_type_from_every_sysid(received):
-    _, by_key, _, stats = received
+    _, by_key, _, stats, _ = received
     for sysid in SYSIDS:
         for kind in STATE_TYPES | STATUS_TYPES | {"NAMED_VALUE_FLOAT"}:
             assert by_key[(sysid, kind)], f"no {kind} from sysid {sysid}"
@@ -51,12 +54,14 @@ def test_every_type_from_every_sysid(received):
     assert stats.packets_sent == sum(len(v) for v in by_key.values())
 
 
-def test_rates_follow_simulation_time(received):
-    _, by_key, _, _ = received
-    # 300 steps of 1/120 s = 2.5 s: status at t = 0, 1, 2 and state at 0.0, 0.1, ..., 2.4
+def test_state_follows_simulation_time_status_the_wall_clock(received):
+    _, by_key, _, _, wall_s = received
+    # 300 unpaced steps of 1/120 s = 2.5 s of simulation time: state at 0.0, 0.1, ..., 2.4;
+    # the 1 Hz status group at the first update and then once per wall-clock second
+    n_status = 1 + math.floor(wall_s)
     for sysid in SYSIDS:
-        assert len(by_key[(sysid, "HEARTBEAT")]) == 3
-        assert len(by_key[(sysid, "SYS_STATUS")]) == 3
+        for kind in ("HEARTBEAT", "SYS_STATUS", "EXTENDED_SYS_STATE"):
+            assert len(by_key[(sysid, kind)]) in (n_status, n_status + 1), (kind, wall_s)
         times = [m.time_boot_ms for m in by_key[(sysid, "ATTITUDE")]]
         assert len(times) == 25
         assert all(b - a in (100, 101, 99) for a, b in zip(times, times[1:]))  # whole steps of 8.33 ms
@@ -64,7 +69,7 @@ def test_rates_follow_simulation_time(received):
 
 
 def test_header_is_mavlink2_compid1(received):
-    _, _, headers, _ = received
+    _, _, headers, _, _ = received
     assert headers
     for header in headers:
         assert header.srcComponent == 1
@@ -73,7 +78,7 @@ def test_header_is_mavlink2_compid1(received):
 
 
 def test_heartbeat_and_sys_status(received):
-    _, by_key, _, _ = received
+    _, by_key, _, _, _ = received
     for sysid in SYSIDS:
         hb = by_key[(sysid, "HEARTBEAT")][-1]
         assert hb.type == mavlink2.MAV_TYPE_FIXED_WING
@@ -83,12 +88,19 @@ def test_heartbeat_and_sys_status(received):
         assert hb.mavlink_version == 3
         status = by_key[(sysid, "SYS_STATUS")][-1]
         assert status.onboard_control_sensors_present & mavlink2.MAV_SYS_STATUS_SENSOR_GPS
-        assert status.onboard_control_sensors_health == status.onboard_control_sensors_enabled
+        # every present subsystem is healthy, and so is every absent one (no false fence breach)
+        health = status.onboard_control_sensors_health
+        assert health & status.onboard_control_sensors_enabled == status.onboard_control_sensors_enabled
+        assert health & mavlink2.MAV_SYS_STATUS_GEOFENCE
+        assert not status.onboard_control_sensors_present & mavlink2.MAV_SYS_STATUS_GEOFENCE
+        ext = by_key[(sysid, "EXTENDED_SYS_STATE")][-1]
+        assert ext.landed_state == mavlink2.MAV_LANDED_STATE_IN_AIR
+        assert ext.vtol_state == mavlink2.MAV_VTOL_STATE_UNDEFINED   # a fixed wing, not a VTOL
         assert status.battery_remaining == -1
 
 
 def test_position_values_match_telemetry(received):
-    tel, by_key, _, _ = received
+    tel, by_key, _, _, _ = received
     for i, sysid in enumerate(SYSIDS):
         row = tel.aircraft[i]
         gpi = by_key[(sysid, "GLOBAL_POSITION_INT")][-1]
@@ -109,7 +121,7 @@ def test_position_values_match_telemetry(received):
 
 
 def test_attitude_values_match_telemetry(received):
-    tel, by_key, _, _ = received
+    tel, by_key, _, _, _ = received
     for i, sysid in enumerate(SYSIDS):
         row = tel.aircraft[i]
         att = by_key[(sysid, "ATTITUDE")][-1]
@@ -127,7 +139,7 @@ def test_attitude_values_match_telemetry(received):
 
 
 def test_hud_values_match_telemetry(received):
-    tel, by_key, _, _ = received
+    tel, by_key, _, _, _ = received
     for i, sysid in enumerate(SYSIDS):
         row = tel.aircraft[i]
         hud = by_key[(sysid, "VFR_HUD")][-1]
@@ -140,7 +152,7 @@ def test_hud_values_match_telemetry(received):
 
 
 def test_wake_named_values_match_telemetry(received):
-    tel, by_key, _, _ = received
+    tel, by_key, _, _, _ = received
     for i, sysid in enumerate(SYSIDS):
         last = {m.name: m for m in by_key[(sysid, "NAMED_VALUE_FLOAT")]}
         assert set(last) == set(WAKE_NAMES)
@@ -190,10 +202,12 @@ def test_time_before_first_step_sends_nothing_and_restart_resends():
             first = link.stats.packets_sent
             drive(link, tel, 0.0, 1)               # a replay restarting at t = 0
             second = link.stats.packets_sent
-            read_datagrams(rx)
+            data, _ = read_datagrams(rx)
     per_state_tick = len(STATE_TYPES) + len(WAKE_NAMES)
-    assert first == 2 + 5 * per_state_tick
-    assert second - first == 2 + per_state_tick
+    n_status = sum(m.get_type() == "HEARTBEAT" for m in good_messages(parser(), data))
+    assert n_status >= 1     # the wall-clock status group: at the first update (and once a second)
+    assert first + (second - first) == 3 * n_status + 6 * per_state_tick
+    assert second - first in (per_state_tick, per_state_tick + 3)   # the state schedule restarted
 
 
 def test_value_beyond_float32_skips_the_vehicle_not_the_run():

@@ -2,7 +2,9 @@
 
 from __future__ import annotations
 
+import math
 import socket
+import time
 
 import numpy as np
 from pymavlink.dialects.v20 import common as mavlink2
@@ -48,13 +50,17 @@ def test_udpout_without_listener_keeps_running():
     port = free_port()   # nothing is bound there
     tel = known_telemetry(3)
     with MavlinkStreamer.open(f"udpout:127.0.0.1:{port}", telemetry=tel) as link:
-        drive(link, tel, 0.0, 1200)     # 10 s of sim time
+        wall0_s = time.monotonic()
+        drive(link, tel, 0.0, 1200)     # 10 s of sim time, unpaced
         stats = link.stats
-    assert stats.packets_sent == 3 * (10 * 2 + 100 * 11)  # every packet left; nobody listened
+        wall_s = time.monotonic() - wall0_s
+    # every packet left; nobody listened: 100 state ticks, and the 1 Hz (wall) status group
+    status = stats.packets_sent - 3 * 100 * 11
+    assert status % 9 == 0 and 1 <= status // 9 <= 1 + math.ceil(wall_s), (status, wall_s)
     assert stats.bytes_received == 0
 
 
-def test_garbage_and_requests_are_drained_and_ignored_udp():
+def test_garbage_is_drained_and_requests_answered_without_touching_telemetry_udp():
     tel = known_telemetry(2)
     with udp_receiver() as rx:
         port = rx.getsockname()[1]
@@ -74,7 +80,8 @@ def test_garbage_and_requests_are_drained_and_ignored_udp():
             assert np.array_equal(tel.aircraft[:, 1:], before[:, 1:])  # only time moved
             data, _ = read_datagrams(rx)
     types = {m.get_type() for m in good_messages(parser(), data)}
-    assert {"HEARTBEAT", "GLOBAL_POSITION_INT", "NAMED_VALUE_FLOAT"} <= types
+    assert {"GLOBAL_POSITION_INT", "NAMED_VALUE_FLOAT", "MISSION_COUNT"} <= types
+    assert link.stats.bad_bytes > 0 and link.stats.requests_handled >= 3
 
 
 def test_udpin_replies_to_the_gcs_that_spoke():

@@ -11,6 +11,7 @@ value, so a wild telemetry value can never raise inside the run.
 from __future__ import annotations
 
 import math
+from enum import IntEnum
 
 import numpy as np
 from pymavlink.dialects.v20 import common as mavlink2
@@ -51,6 +52,13 @@ _BASE_MODE = (
     | mavlink2.MAV_MODE_FLAG_GUIDED_ENABLED
     | mavlink2.MAV_MODE_FLAG_CUSTOM_MODE_ENABLED
 )
+#: Health bit 1 means "no error" (common.xml); nothing here ever fails, so every defined bit
+#: is set, also of subsystems that are not present: clients such as MAVProxy's fence module
+#: read a clear GEOFENCE health bit as a breach.
+_HEALTH = 0
+for _bit in mavlink2.enums["MAV_SYS_STATUS_SENSOR"]:
+    if _bit not in (mavlink2.MAV_SYS_STATUS_EXTENSION_USED, mavlink2.MAV_SYS_STATUS_SENSOR_ENUM_END):
+        _HEALTH |= _bit
 _WAKE_NAMES = tuple(name.encode("ascii") for name, _ in WAKE_VALUES)
 _WAKE_COLUMNS = np.array([column for _, column in WAKE_VALUES])
 _STATE_COLUMNS = np.array([
@@ -102,6 +110,20 @@ def quaternion_from_euler_321(phi_rad: float, theta_rad: float, psi_rad: float
     )
 
 
+class StateMessage(IntEnum):
+    """The state messages streamed at ``rate_hz`` (each can be re-timed by SET_MESSAGE_INTERVAL).
+
+    Values are the MAVLink message ids.
+    """
+
+    GPS_RAW_INT = mavlink2.MAVLINK_MSG_ID_GPS_RAW_INT
+    GLOBAL_POSITION_INT = mavlink2.MAVLINK_MSG_ID_GLOBAL_POSITION_INT
+    ATTITUDE = mavlink2.MAVLINK_MSG_ID_ATTITUDE
+    ATTITUDE_QUATERNION = mavlink2.MAVLINK_MSG_ID_ATTITUDE_QUATERNION
+    VFR_HUD = mavlink2.MAVLINK_MSG_ID_VFR_HUD
+    NAMED_VALUE_FLOAT = mavlink2.MAVLINK_MSG_ID_NAMED_VALUE_FLOAT   #: the wake values
+
+
 class _PacketSink:
     """File-like target of pymavlink's ``MAVLink.send``: collects wire packets."""
 
@@ -134,23 +156,48 @@ class VehicleEncoder:
         if signing.sign_outgoing and timestamp > signing.timestamp:
             signing.timestamp = timestamp
 
+    @property
+    def mav(self) -> mavlink2.MAVLink:
+        """The pymavlink object (sysid, compid 1, sequence, signing) of this vehicle."""
+        return self._mav
+
+    def send(self, message: mavlink2.MAVLink_message) -> None:
+        """Pack (and sign) any message as this vehicle into the bound packet list."""
+        self._mav.send(message)
+
     def encode_status(self, errors_comm: int) -> None:
-        """HEARTBEAT and SYS_STATUS (the 1 Hz pair); ``errors_comm`` = dropped packets."""
+        """HEARTBEAT, SYS_STATUS and EXTENDED_SYS_STATE (the 1 Hz group); ``errors_comm`` = dropped packets."""
         mav = self._mav
         mav.send(mav.heartbeat_encode(
             mavlink2.MAV_TYPE_FIXED_WING, mavlink2.MAV_AUTOPILOT_GENERIC,
             _BASE_MODE, 0, mavlink2.MAV_STATE_ACTIVE))
         mav.send(mav.sys_status_encode(
-            _SENSORS, _SENSORS, _SENSORS,
+            _SENSORS, _SENSORS, _HEALTH,
             0,              # load: the simulated autopilot has no CPU
             _UINT16_MAX,    # voltage_battery: none
             -1,             # current_battery: not measured
             -1,             # battery_remaining: not measured
             0, min(errors_comm, _UINT16_MAX), 0, 0, 0, 0))
+        # not a VTOL (UNDEFINED, as the enum defines for other airframes), always flying
+        mav.send(mav.extended_sys_state_encode(mavlink2.MAV_VTOL_STATE_UNDEFINED,
+                                               mavlink2.MAV_LANDED_STATE_IN_AIR))
 
-    def encode_state(self, row: np.ndarray, origin_alt_m: float) -> None:
-        """Position, attitude, HUD and wake values of one ``Telemetry.aircraft`` row."""
+    def encode_home(self, origin_lat_rad: float, origin_lon_rad: float, origin_alt_m: float,
+                    t_s: float) -> None:
+        """HOME_POSITION at the run's origin (the VL frame's origin, so local x = y = z = 0)."""
         mav = self._mav
+        mav.send(mav.home_position_encode(
+            _int(origin_lat_rad, 1e7 * DEG_PER_RAD, _INT32_MIN, _INT32_MAX, 0),
+            _int(origin_lon_rad, 1e7 * DEG_PER_RAD, _INT32_MIN, _INT32_MAX, 0),
+            _int(origin_alt_m, 1e3, _INT32_MIN, _INT32_MAX, 0),
+            0.0, 0.0, 0.0, (1.0, 0.0, 0.0, 0.0), 0.0, 0.0, 0.0,
+            _int(t_s, 1e6, 0, 2**64 - 1, 0)))
+
+    def encode_state(self, row: np.ndarray, origin_alt_m: float,
+                     kinds: frozenset[StateMessage] | None = None) -> None:
+        """The state messages of one ``Telemetry.aircraft`` row (``kinds``; None: all of them)."""
+        mav = self._mav
+        every = kinds is None
         (t_s, lat_rad, lon_rad, alt_m, vn, ve, vd, phi, theta, psi, p, q, r, vcas,
          throttle) = row[_STATE_COLUMNS].tolist()
         boot_ms = _int(t_s, 1e3, 0, _UINT32_MAX, 0)
@@ -158,30 +205,36 @@ class VehicleEncoder:
         lon_e7 = _int(lon_rad, 1e7 * DEG_PER_RAD, _INT32_MIN, _INT32_MAX, 0)
         alt_mm = _int(alt_m, 1e3, _INT32_MIN, _INT32_MAX, 0)
         ground_mps = math.hypot(vn, ve)
-        course_cdeg = _cdeg(math.atan2(ve, vn)) if ground_mps > 0.1 else _UINT16_MAX
         heading_cdeg = _cdeg(psi)
 
-        mav.send(mav.gps_raw_int_encode(
-            _int(t_s, 1e6, 0, 2**64 - 1, 0), mavlink2.GPS_FIX_TYPE_3D_FIX,
-            lat_e7, lon_e7, alt_mm,
-            _UINT16_MAX, _UINT16_MAX,                         # eph, epv: unknown
-            _int(ground_mps, 1e2, 0, _UINT16_MAX - 1, _UINT16_MAX),
-            course_cdeg,
-            255))                                             # satellites: unknown
-        mav.send(mav.global_position_int_encode(
-            boot_ms, lat_e7, lon_e7, alt_mm,
-            _int(alt_m - origin_alt_m, 1e3, _INT32_MIN, _INT32_MAX, 0),
-            _int(vn, 1e2, _INT16_MIN, _INT16_MAX, 0),
-            _int(ve, 1e2, _INT16_MIN, _INT16_MAX, 0),
-            _int(vd, 1e2, _INT16_MIN, _INT16_MAX, 0),
-            heading_cdeg))
-        mav.send(mav.attitude_encode(boot_ms, phi, theta, _wrap_pi(psi), p, q, r))
-        qw, qx, qy, qz = quaternion_from_euler_321(phi, theta, psi)
-        mav.send(mav.attitude_quaternion_encode(boot_ms, qw, qx, qy, qz, p, q, r))
-        mav.send(mav.vfr_hud_encode(
-            vcas, ground_mps,
-            round(heading_cdeg / 100.0) % 360 if heading_cdeg != _UINT16_MAX else 0,
-            _int(min(max(throttle, 0.0), 1.0), 100.0, 0, 100, 0),
-            alt_m, -vd))
-        for name, value in zip(_WAKE_NAMES, row[_WAKE_COLUMNS].tolist()):
-            mav.send(mav.named_value_float_encode(boot_ms, name, value))
+        if every or StateMessage.GPS_RAW_INT in kinds:
+            course_cdeg = _cdeg(math.atan2(ve, vn)) if ground_mps > 0.1 else _UINT16_MAX
+            mav.send(mav.gps_raw_int_encode(
+                _int(t_s, 1e6, 0, 2**64 - 1, 0), mavlink2.GPS_FIX_TYPE_3D_FIX,
+                lat_e7, lon_e7, alt_mm,
+                _UINT16_MAX, _UINT16_MAX,                         # eph, epv: unknown
+                _int(ground_mps, 1e2, 0, _UINT16_MAX - 1, _UINT16_MAX),
+                course_cdeg,
+                255))                                             # satellites: unknown
+        if every or StateMessage.GLOBAL_POSITION_INT in kinds:
+            mav.send(mav.global_position_int_encode(
+                boot_ms, lat_e7, lon_e7, alt_mm,
+                _int(alt_m - origin_alt_m, 1e3, _INT32_MIN, _INT32_MAX, 0),
+                _int(vn, 1e2, _INT16_MIN, _INT16_MAX, 0),
+                _int(ve, 1e2, _INT16_MIN, _INT16_MAX, 0),
+                _int(vd, 1e2, _INT16_MIN, _INT16_MAX, 0),
+                heading_cdeg))
+        if every or StateMessage.ATTITUDE in kinds:
+            mav.send(mav.attitude_encode(boot_ms, phi, theta, _wrap_pi(psi), p, q, r))
+        if every or StateMessage.ATTITUDE_QUATERNION in kinds:
+            qw, qx, qy, qz = quaternion_from_euler_321(phi, theta, psi)
+            mav.send(mav.attitude_quaternion_encode(boot_ms, qw, qx, qy, qz, p, q, r))
+        if every or StateMessage.VFR_HUD in kinds:
+            mav.send(mav.vfr_hud_encode(
+                vcas, ground_mps,
+                round(heading_cdeg / 100.0) % 360 if heading_cdeg != _UINT16_MAX else 0,
+                _int(min(max(throttle, 0.0), 1.0), 100.0, 0, 100, 0),
+                alt_m, -vd))
+        if every or StateMessage.NAMED_VALUE_FLOAT in kinds:
+            for name, value in zip(_WAKE_NAMES, row[_WAKE_COLUMNS].tolist()):
+                mav.send(mav.named_value_float_encode(boot_ms, name, value))

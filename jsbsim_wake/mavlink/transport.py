@@ -3,9 +3,11 @@
 Every socket here is non-blocking and every call returns at once: the physics
 must never wait for the network.  A packet that cannot be handed to the kernel
 right now is dropped and counted (telemetry is perishable; the next tick
-carries fresher values).  Incoming bytes are read and thrown away: the
-simulated vehicles do not answer requests, and nothing a peer sends can
-affect the run.
+carries fresher values).  Incoming bytes are returned by :meth:`service`,
+at most ``max_bytes`` per call, tagged with where they came from (one
+MAVLink parser per source keeps each stream's framing); what is left stays
+in the kernel's buffer (UDP drops the excess there), so a flooding peer
+can take no more than that budget from a step.
 
 :func:`open_transport` builds the transport for an :class:`Endpoint`; it raises
 :class:`~jsbsim_wake.errors.InputError` when a listening address cannot be
@@ -17,6 +19,7 @@ from __future__ import annotations
 
 import errno
 import socket
+from collections.abc import Hashable
 from dataclasses import dataclass
 from typing import Protocol
 
@@ -24,8 +27,10 @@ from jsbsim_wake.errors import InputError
 from jsbsim_wake.mavlink.endpoint import Endpoint, Scheme
 
 _RECV_CHUNK_BYTES = 65536
-#: Reads per service call; bounds the time a flooding peer can take from a step.
+#: Reads per service call (with the byte budget, bounds the time a flooding peer can take).
 _MAX_READS_PER_SERVICE = 32
+#: Received bytes, tagged with their source (a UDP peer address, a TCP connection).
+Received = list[tuple[Hashable, bytes]]
 #: Remembered udpin peers; the oldest is forgotten beyond this.
 _MAX_UDP_PEERS = 8
 #: A dead peer must give EPIPE, never a SIGPIPE that kills the run (embedders may reset SIG_IGN).
@@ -58,7 +63,7 @@ class Transport(Protocol):
 
     @property
     def bytes_received(self) -> int:
-        """Incoming bytes read and discarded."""
+        """Incoming bytes read so far."""
         ...
 
     @property
@@ -66,12 +71,20 @@ class Transport(Protocol):
         """TCP connections established so far (0 for UDP)."""
         ...
 
+    @property
+    def datagrams(self) -> bool:
+        """True when each received chunk is one whole datagram (UDP), False for a stream (TCP)."""
+        ...
+
     def send(self, packets: list[bytes]) -> int:
         """Queue/send whole packets now; return how many were dropped."""
         ...
 
-    def service(self, now_s: float) -> None:
-        """Drain input, accept/reconnect, flush backlog; ``now_s`` is monotonic wall time, s."""
+    def service(self, now_s: float, max_bytes: int) -> Received:
+        """Read up to about ``max_bytes`` of input, accept/reconnect, flush backlog.
+
+        ``now_s`` is monotonic wall time, s.  Returns what was read, by source.
+        """
         ...
 
     def close(self) -> None: ...
@@ -105,6 +118,8 @@ def _datagrams(packets: list[bytes], limit_bytes: int) -> list[tuple[bytes, int]
 
 class UdpTransport:
     """udpout / udpbcast (send to one address) and udpin / udp (reply to peers)."""
+
+    datagrams = True
 
     def __init__(self, endpoint: Endpoint, options: LinkOptions) -> None:
         self._options = options
@@ -142,18 +157,25 @@ class UdpTransport:
             dropped += count if failed else 0
         return dropped
 
-    def service(self, now_s: float) -> None:
+    def service(self, now_s: float, max_bytes: int) -> Received:
+        received: Received = []
+        budget = max_bytes
         for _ in range(_MAX_READS_PER_SERVICE):
+            if budget <= 0:
+                break
             try:
                 data, peer = self._sock.recvfrom(_RECV_CHUNK_BYTES)
             except OSError:
                 # EAGAIN: nothing more; ECONNREFUSED from an ICMP error: ignore too
-                return
+                break
             self.bytes_received += len(data)
+            budget -= len(data)
+            received.append((peer, data))
             if self._listening and peer not in self._peers:
                 self._peers[peer] = None
                 if len(self._peers) > _MAX_UDP_PEERS:
                     del self._peers[next(iter(self._peers))]
+        return received
 
     def close(self) -> None:
         self._sock.close()
@@ -191,19 +213,27 @@ class _TcpConnection:
                 return
             del self._backlog[:sent]
 
-    def drain(self) -> None:
+    def drain(self, max_bytes: int) -> bytes:
+        """Up to ``max_bytes`` of what the peer sent (b'' if nothing)."""
+        chunks: list[bytes] = []
+        budget = max_bytes
         for _ in range(_MAX_READS_PER_SERVICE):
+            if budget <= 0:
+                break
             try:
-                data = self.sock.recv(_RECV_CHUNK_BYTES)
+                data = self.sock.recv(min(budget, _RECV_CHUNK_BYTES))
             except BlockingIOError:
-                return
+                break
             except OSError:
                 self.alive = False
-                return
+                break
             if not data:  # orderly shutdown by the peer
                 self.alive = False
-                return
+                break
             self.bytes_received += len(data)
+            budget -= len(data)
+            chunks.append(data)
+        return b"".join(chunks)
 
     def close(self) -> None:
         self.alive = False
@@ -212,6 +242,8 @@ class _TcpConnection:
 
 class TcpClientTransport:
     """``tcp:HOST:PORT``: connect without blocking, reconnect after a loss."""
+
+    datagrams = False
 
     def __init__(self, endpoint: Endpoint, options: LinkOptions) -> None:
         self._address = endpoint.address
@@ -237,18 +269,19 @@ class TcpClientTransport:
             return len(packets)
         return self._conn.send(packets)
 
-    def service(self, now_s: float) -> None:
+    def service(self, now_s: float, max_bytes: int) -> Received:
         if self._conn is not None:
-            self._conn.drain()
-            self._conn.flush()
-            if not self._conn.alive:
+            conn = self._conn
+            data = conn.drain(max_bytes)
+            conn.flush()
+            if not conn.alive:
                 self._drop_connection(now_s)
-            return
+            return [(conn, data)] if data else []
         if self._pending is not None:
             self._poll_pending(now_s)
-            return
-        if now_s >= self._next_attempt_s:
+        elif now_s >= self._next_attempt_s:
             self._start_attempt(now_s)
+        return []
 
     def _start_attempt(self, now_s: float) -> None:
         self._next_attempt_s = now_s + self._options.reconnect_interval_s
@@ -294,6 +327,8 @@ class TcpClientTransport:
 class TcpServerTransport:
     """``tcpin:HOST:PORT``: accept any number of GCS clients, stream to all."""
 
+    datagrams = False
+
     def __init__(self, endpoint: Endpoint, options: LinkOptions) -> None:
         self._options = options
         self._clients: list[_TcpConnection] = []
@@ -319,7 +354,7 @@ class TcpServerTransport:
             return len(packets)
         return max(client.send(packets) for client in self._clients)
 
-    def service(self, now_s: float) -> None:
+    def service(self, now_s: float, max_bytes: int) -> Received:
         while True:
             try:
                 sock, _ = self._listener.accept()
@@ -329,14 +364,19 @@ class TcpServerTransport:
             sock.setsockopt(socket.IPPROTO_TCP, socket.TCP_NODELAY, 1)
             self._clients.append(_TcpConnection(sock, self._options.tcp_buffer_bytes))
             self.connections += 1
+        received: Received = []
+        budget = max(1, max_bytes // max(1, len(self._clients)))   # shared fairly
         for client in self._clients:
-            client.drain()
+            data = client.drain(budget)
             client.flush()
+            if data:
+                received.append((client, data))
         dead = [c for c in self._clients if not c.alive]
         for client in dead:
             self._received_closed += client.bytes_received
             client.close()
             self._clients.remove(client)
+        return received
 
     def close(self) -> None:
         for client in self._clients:
