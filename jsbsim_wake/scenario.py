@@ -112,6 +112,8 @@ class Limits:
     min_airspeed_fraction: float = 0.6   #: of the initial airspeed
     max_airspeed_fraction: float = 1.5   #: overspeed
     min_agl_m: float = 5.0               #: ground contact
+    #: mean speed of a live (ground-station PARAM_SET) move of a trailer's commanded offset, m/s
+    live_ramp_mps: float = 0.5
 
 
 @dataclass(frozen=True)
@@ -304,7 +306,7 @@ def parse_scenario(doc: Any, *, name: str, source_text: str = "", source_path: s
                                      "turbulence_wind_20ft_mps", "seed"))
     lim = v.mapping(d.get("limits", {}), "limits")
     v.check_keys(lim, "limits", ("max_separation_m", "max_alpha_deg", "min_airspeed_fraction",
-                                 "max_airspeed_fraction", "min_agl_m"))
+                                 "max_airspeed_fraction", "min_agl_m", "live_ramp_mps"))
     defaults = Limits()
     limits = Limits(
         max_separation_m=v.number(lim.get("max_separation_m", defaults.max_separation_m),
@@ -315,7 +317,9 @@ def parse_scenario(doc: Any, *, name: str, source_text: str = "", source_path: s
                                        "limits.min_airspeed_fraction", minimum=0.0, maximum=1.0),
         max_airspeed_fraction=v.number(lim.get("max_airspeed_fraction", defaults.max_airspeed_fraction),
                                        "limits.max_airspeed_fraction", minimum=1.0),
-        min_agl_m=v.number(lim.get("min_agl_m", defaults.min_agl_m), "limits.min_agl_m"))
+        min_agl_m=v.number(lim.get("min_agl_m", defaults.min_agl_m), "limits.min_agl_m"),
+        live_ramp_mps=v.number(lim.get("live_ramp_mps", defaults.live_ramp_mps), "limits.live_ramp_mps",
+                               exclusive_minimum=0.0, maximum=50.0))
     seed = atm.get("seed")
     atmosphere = Atmosphere(
         wind_ned_mps=tuple(v.vector(atm.get("wind_ned_mps", [0, 0, 0]), "atmosphere.wind_ned_mps", 3)),  # type: ignore[arg-type]

@@ -19,6 +19,7 @@ from dataclasses import dataclass
 from jsbsim_wake.errors import InputError
 from jsbsim_wake.mavlink import MavlinkStreamer, SigningConfig
 from jsbsim_wake.mavlink.endpoint import Endpoint, parse_endpoint
+from jsbsim_wake.mavlink.params import ParameterSource
 from jsbsim_wake.sim.telemetry import Telemetry
 
 DEFAULT_RATE_HZ = 10.0
@@ -71,11 +72,12 @@ class MavlinkConfig:
         return tuple(chosen[n] for n in known)
 
     def open_streamer(self, telemetry: Telemetry,
-                      recorded_sysids: Mapping[str, int] | None = None) -> MavlinkStreamer:
-        """Open the link for ``telemetry``'s aircraft (see :meth:`sysids`)."""
+                      recorded_sysids: Mapping[str, int] | None = None,
+                      parameters: ParameterSource | None = None) -> MavlinkStreamer:
+        """Open the link for ``telemetry``'s aircraft (see :meth:`sysids`) exposing ``parameters``."""
         return MavlinkStreamer.open(
             self.url, telemetry=telemetry, sysids=self.sysids(telemetry.names, recorded_sysids),
-            rate_hz=self.rate_hz, signing=self.signing)
+            rate_hz=self.rate_hz, signing=self.signing, parameters=parameters)
 
 
 def add_mavlink_arguments(parser: argparse.ArgumentParser, *, url_required: bool = False) -> None:

@@ -14,6 +14,7 @@ import sys
 
 from jsbsim_wake.cli.mavlink_args import add_mavlink_arguments, mavlink_config
 from jsbsim_wake.errors import InputError
+from jsbsim_wake.mavlink.recorded_params import RecordedParameters
 from jsbsim_wake.mavlink.replay import RunReplay, parse_speed, recorded_sysids, stream_replay
 from jsbsim_wake.record.reader import load_run
 
@@ -37,7 +38,8 @@ def run(args: argparse.Namespace) -> int:
               f"{replay.duration_s:.2f} s that were recovered", file=sys.stderr)
     vehicles = ", ".join(f"{n}={s}" for n, s in zip(recording.names, sysids, strict=True))
     pace = "as fast as possible" if speed == 0.0 else f"at {speed:g}x real time"
-    streamer = config.open_streamer(replay.telemetry, recorded)
+    parameters = RecordedParameters(recording, replay.telemetry)
+    streamer = config.open_streamer(replay.telemetry, recorded, parameters)
     try:
         print(f"{prog}: streaming {replay.duration_s:.2f} s to {config.url} {pace}; sysids {vehicles}",
               file=sys.stderr, flush=True)

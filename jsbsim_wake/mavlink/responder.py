@@ -49,11 +49,13 @@ MAX_SOURCES = 16
 MIN_RATE_HZ, MAX_RATE_HZ = 0.01, 50.0
 #: MAVLink versions spoken (PROTOCOL_VERSION): answers are always MAVLink 2.
 MAVLINK_VERSION, MIN_MAVLINK_VERSION, MAX_MAVLINK_VERSION = 200, 100, 200
-#: Capabilities claimed in AUTOPILOT_VERSION: only what is really supported
-#: (no missions with items, no fence, no rally, no FTP).
+#: Capabilities claimed in AUTOPILOT_VERSION: only what is really supported.  MISSION_INT:
+#: the mission protocol is answered (with 0 items) and would only ever use the INT messages;
+#: MAVSDK refuses to download a mission without it.  Not claimed: fence, rally, FTP, offboard.
 CAPABILITIES = (mavlink2.MAV_PROTOCOL_CAPABILITY_MAVLINK2
                 | mavlink2.MAV_PROTOCOL_CAPABILITY_PARAM_FLOAT
-                | mavlink2.MAV_PROTOCOL_CAPABILITY_COMMAND_INT)
+                | mavlink2.MAV_PROTOCOL_CAPABILITY_COMMAND_INT
+                | mavlink2.MAV_PROTOCOL_CAPABILITY_MISSION_INT)
 
 _ACCEPTED = mavlink2.MAV_RESULT_ACCEPTED
 _UNSUPPORTED = mavlink2.MAV_RESULT_UNSUPPORTED

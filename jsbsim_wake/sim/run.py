@@ -27,6 +27,7 @@ from jsbsim_wake.jsbsim_io.properties import P
 from jsbsim_wake.record.metadata import LogLevel
 from jsbsim_wake.scenario import Role, Scenario, Turbulence
 from jsbsim_wake.sim.engine import AircraftSetup, CoSimulation
+from jsbsim_wake.sim.live_params import LiveParameters
 from jsbsim_wake.sim.script import LeaderScript, TrailerScript
 from jsbsim_wake.sim.telemetry import AC
 
@@ -128,7 +129,8 @@ class Runner:
             from jsbsim_wake.record import WriterProcess
             self._writer = WriterProcess()
         if options.stream is not None:
-            self._stream = options.stream.open_streamer(self.sim.telemetry, self.scenario_sysids)
+            self._stream = options.stream.open_streamer(self.sim.telemetry, self.scenario_sysids,
+                                                        self.live_parameters)
 
     # --------------------------------------------------------------- set-up
     def _build(self) -> None:
@@ -170,11 +172,14 @@ class Runner:
         self.leader_script = LeaderScript.build(lead, lead.airspeed_mps, alt0)
         self.lead_index = sc.index(lead.name)
         self.spans_m = spans
+        # what ground stations see and set (PARAM_*); changes arrive via the streamer's queue
+        self.live_parameters = LiveParameters(sc, self.sim.telemetry, self.leader_script,
+                                              self.trailer_scripts, alt0)
 
     def _open_outputs(self) -> None:
         opts, sc, tel = self.options, self.scenario, self.sim.telemetry
         if opts.stream is not None and self._stream is None:
-            self._stream = opts.stream.open_streamer(tel, self.scenario_sysids)
+            self._stream = opts.stream.open_streamer(tel, self.scenario_sysids, self.live_parameters)
         if opts.out_path is not None:
             from jsbsim_wake.mavlink.replay import sysids_metadata
             from jsbsim_wake.record import Recorder, RunMetadata
@@ -265,6 +270,8 @@ class Runner:
                     self._recorder.record(tel)
                 if self._stream is not None:
                     self._stream.update(tel)
+                    for change in self._stream.take_changes():
+                        self._apply_live_change(change, t)
                 stats.update(t)
                 if not np.isfinite(rows[:, AC.N_M:AC.R_RAD_S + 1]).all():
                     raise RunFault("diverged: a state is not a number", t)
@@ -285,6 +292,12 @@ class Runner:
         except Exception as exc:  # a crash inside one FDM or a controller: stop cleanly, keep the record
             reason, ok = f"error: {type(exc).__name__}: {exc}", False
         return self._stop(reason, ok, wall0, stats)
+
+    def _apply_live_change(self, change, t: float) -> None:
+        """A ground station's validated PARAM_SET: edit the script from the next step on, record it."""
+        text = self.live_parameters.apply(change, t)
+        if self._recorder is not None:
+            self._recorder.event(t, LogLevel.INFO, text)
 
     def _open_outputs_safely(self) -> None:
         try:
