@@ -73,3 +73,69 @@ def test_mavproxy_detects_every_vehicle(tmp_path):
     text = log_path.read_text(errors="replace")
     for line in wanted:
         assert line in text, f"{line!r} missing from MAVProxy output:\n{text}"
+
+
+class _Parameters:
+    """A small writable parameter set (what the run loop would provide)."""
+
+    writable = True
+
+    def __init__(self, n_aircraft: int) -> None:
+        from jsbsim_wake.mavlink.params import ParamSpec
+        self._specs = (ParamSpec("SK_X_M", -25, 25, "m", "x"), ParamSpec("SK_Y_M", -25, 25, "m", "y"),
+                       ParamSpec("SK_Z_M", -25, 25, "m", "z"))
+        self.n = n_aircraft
+
+    def specs(self, aircraft: int):
+        return self._specs
+
+    def values(self, aircraft: int, t_s: float):
+        return (2.0, 1.5 + aircraft, 0.0)
+
+
+@pytest.mark.skipif(COMMAND is None, reason="MAVProxy (and pyserial) not installed")
+def test_mavproxy_default_modules_download_parameters_without_ftp_timeout_or_fence_message(tmp_path):
+    """MAVProxy with its default modules (param with FTP, fence, wp, rally, ...)."""
+    assert COMMAND is not None
+    port = free_port()
+    log_path = tmp_path / "mavproxy.out"
+    env = dict(os.environ, PYTHONUNBUFFERED="1")
+    tel = known_telemetry(len(SYSIDS))
+    with open(log_path, "wb") as log:
+        proc = subprocess.Popen(
+            COMMAND + [f"--master=udpin:127.0.0.1:{port}", "--non-interactive", f"--state-basedir={tmp_path}"],
+            stdin=subprocess.DEVNULL, stdout=log, stderr=subprocess.STDOUT, env=env, cwd=tmp_path)
+        try:
+            with MavlinkStreamer.open(f"udpout:127.0.0.1:{port}", telemetry=tel, sysids=SYSIDS,
+                                      parameters=_Parameters(len(SYSIDS))) as link:
+                pacer = Pacer(speed=1.0)
+                deadline = time.monotonic() + DEADLINE_S
+                k = 0
+                loaded_at = None
+                while time.monotonic() < deadline and proc.poll() is None:
+                    set_time(tel, k * DT_S)
+                    link.update(tel)
+                    pacer.pace(k * DT_S)
+                    k += 1
+                    if k % 60 == 0:
+                        text = log_path.read_text(errors="replace")
+                        if loaded_at is None and "Received 3 parameters" in text:
+                            loaded_at = time.monotonic()
+                        # after the download, keep streaming past MAVProxy's FTP timeout and its
+                        # fence/rally checks, so that a late complaint would be seen
+                        if loaded_at is not None and time.monotonic() - loaded_at > 6.0:
+                            break
+        finally:
+            proc.terminate()
+            try:
+                proc.wait(timeout=10)
+            except subprocess.TimeoutExpired:
+                proc.kill()
+                proc.wait(timeout=10)
+    text = log_path.read_text(errors="replace")
+    assert "Received 3 parameters" in text, text
+    assert "Saved 3 parameters" in text, text
+    said = "\n".join(line for line in text.splitlines()
+                     if not line.startswith(("Loaded module", "Unloading module")))
+    for complaint in ("FTP: request timed out", "fence breach", "fence", "Fence", "timed out", "timeout"):
+        assert complaint not in said, f"{complaint!r} in MAVProxy output:\n{said}"
