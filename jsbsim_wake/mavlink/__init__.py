@@ -2,8 +2,11 @@
 
 Public API::
 
-    link = MavlinkStreamer.open(url, telemetry=tel, sysids=None, rate_hz=10.0, signing=None)
-    link.update(tel)      # every physics step; ~free when nothing is due
+    link = MavlinkStreamer.open(url, telemetry=tel, sysids=None, rate_hz=10.0, signing=None,
+                                parameters=source)   # a ParameterSource, or None
+    link.update(tel)      # every physics step; ~free when nothing is due; answers ground stations
+    for change in link.take_changes():   # validated PARAM_SETs: ParamChange(aircraft, name, value, previous)
+        ...                              # the loop applies them between two steps
     link.close()
 
     Pacer(speed).pace(sim_time_s)   # keep simulation time in step with the wall clock
@@ -15,6 +18,7 @@ from __future__ import annotations
 from jsbsim_wake.mavlink.encode import WAKE_VALUES, quaternion_from_euler_321
 from jsbsim_wake.mavlink.endpoint import Endpoint, Scheme, parse_endpoint
 from jsbsim_wake.mavlink.pacer import Pacer
+from jsbsim_wake.mavlink.params import ParamChange, ParameterSource, ParamSpec
 from jsbsim_wake.mavlink.signing import SigningConfig
 from jsbsim_wake.mavlink.streamer import MavlinkStreamer, StreamStats
 from jsbsim_wake.mavlink.transport import LinkOptions
@@ -24,6 +28,9 @@ __all__ = [
     "LinkOptions",
     "MavlinkStreamer",
     "Pacer",
+    "ParamChange",
+    "ParamSpec",
+    "ParameterSource",
     "Scheme",
     "SigningConfig",
     "StreamStats",
