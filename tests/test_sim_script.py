@@ -42,3 +42,89 @@ def test_a_phase_that_starts_during_a_move_takes_over_from_the_command():
     np.testing.assert_allclose(s.command(15.0)[0], [2.0, 1.25, 0.0])
     np.testing.assert_allclose(s.command(25.0)[0], [2.0, 1.5, 0.0])
     assert s.phase_names == ["start", "in", "back"]
+
+
+def test_a_live_move_starts_from_the_command_and_later_phases_take_over_from_it():
+    # metres: start at y = 1.5; scripted move to y = 0.5 from t = 10 s over 10 s
+    s = _script(TrailerPhase("in", 10.0, (2.0, 0.5, 0.0), 10.0), unit=OffsetUnit.METRE)
+    s.append_move(2.0, np.array([2.0, 2.5, 0.0]), 4.0)        # live: y 1.5 -> 2.5 over 4 s
+    np.testing.assert_allclose(s.command(2.0)[0], [2.0, 1.5, 0.0])
+    np.testing.assert_allclose(s.command(4.0)[0], [2.0, 2.0, 0.0])   # the smooth step's midpoint
+    assert s.command(4.0)[1][1] == pytest.approx(1.5 * 1.0 / 4.0)    # peak rate 1.5x the mean speed
+    np.testing.assert_allclose(s.target_m(3.0), [2.0, 2.5, 0.0])
+    np.testing.assert_allclose(s.command(9.0)[0], [2.0, 2.5, 0.0])
+    # the scripted phase at 10 s now starts from 2.5, not from the 1.5 it was built from
+    np.testing.assert_allclose(s.command(15.0)[0], [2.0, 1.5, 0.0])
+    np.testing.assert_allclose(s.command(20.0)[0], [2.0, 0.5, 0.0])
+    assert s.phase_names == ["start", "in"] and s.command(9.0)[2] == 0   # a live move is no phase
+    # a live move inside a scripted one: continuous at its start
+    s.append_move(12.0, np.array([2.0, 3.0, 0.0]), 2.0)
+    before = s.command(12.0 - 1e-9)[0]
+    np.testing.assert_allclose(s.command(12.0)[0], before, atol=1e-6)
+    np.testing.assert_allclose(s.command(14.0)[0], [2.0, 3.0, 0.0])
+
+
+def test_a_live_leader_change_is_inherited_by_later_phases_that_do_not_set_it():
+    from jsbsim_wake.scenario import LeaderPhase
+    from jsbsim_wake.sim.script import LeaderScript
+    cfg = AircraftConfig(name="l", model="paper_uav", role=Role.LEADER, airspeed_mps=20.0, heading_rad=0.0,
+                         leader_script=(LeaderPhase("turn", 10.0, turn_rate_rad_s=0.05),
+                                        LeaderPhase("fast", 20.0, airspeed_mps=24.0),
+                                        LeaderPhase("north", 30.0, heading_rad=0.0)))
+    s = LeaderScript.build(cfg, 20.0, 150.0)
+    s.append_change(5.0, altitude_m=200.0)
+    s.append_change(6.0, airspeed_mps=22.0)
+    s.append_change(12.0, heading_rad=1.0)     # ends the scripted turn
+    cmd, phase = s.command(7.0)
+    assert (cmd.airspeed_mps, cmd.altitude_m, cmd.heading_rad, phase) == (22.0, 200.0, 0.0, 0)
+    cmd, phase = s.command(11.0)
+    assert (cmd.airspeed_mps, cmd.altitude_m, cmd.turn_rate_rad_s, phase) == (22.0, 200.0, 0.05, 1)
+    cmd, phase = s.command(13.0)
+    assert (cmd.heading_rad, cmd.turn_rate_rad_s, phase) == (1.0, None, 1)
+    cmd, phase = s.command(25.0)               # "fast" sets its own airspeed, inherits the rest
+    assert (cmd.airspeed_mps, cmd.altitude_m, cmd.heading_rad, phase) == (24.0, 200.0, 1.0, 2)
+    cmd, phase = s.command(35.0)
+    assert (cmd.airspeed_mps, cmd.altitude_m, cmd.heading_rad, phase) == (24.0, 200.0, 0.0, 3)
+    assert s.phase_names == ["start", "turn", "fast", "north"]
+
+
+def test_live_parameters_ranges_come_from_the_scenario_limits():
+    from jsbsim_wake.mavlink.params import ParamChange
+    from jsbsim_wake.scenario import load_scenario
+    from jsbsim_wake.sim.live_params import LiveParameters
+    from jsbsim_wake.sim.script import LeaderScript
+    from jsbsim_wake.sim.telemetry import Telemetry
+    sc = load_scenario("echelon")             # max_separation_m = 50: R = 25 m
+    tel = Telemetry(names=("lead", "wing1", "wing2"), roles=("leader", "trailer", "trailer"),
+                    leader_index=(-1, 0, 1), origin_lat_rad=0.0, origin_lon_rad=0.0, origin_alt_m=150.0,
+                    filament_length_m=100.0)
+    scripts = {a.name: TrailerScript.build(a, 0.8796) for a in sc.aircraft if a.role is Role.TRAILER}
+    lead = sc.aircraft[0]
+    live = LiveParameters(sc, tel, LeaderScript.build(lead, lead.airspeed_mps, 150.0), scripts, 150.0)
+    trailer = {p.name: (p.lo, p.hi) for p in live.specs(1)}
+    assert trailer == {"SK_X_M": (-25.0, 25.0), "SK_Y_M": (-25.0, 25.0), "SK_Z_M": (-25.0, 25.0)}
+    leader = {p.name: (p.lo, p.hi) for p in live.specs(0)}
+    assert leader["AP_TAS_MPS"] == pytest.approx((0.8 * 19.8171, 1.25 * 19.8171))   # limits 0.6 / 1.5
+    assert leader["AP_ALT_M"] == pytest.approx((min(150.0, 5.0 + 25.0), 1150.0))
+    assert leader["AP_HDG_DEG"] == (0.0, 360.0)
+    np.testing.assert_allclose(live.values(2, 0.0), [2.0 * 0.8796, 1.5 * 0.8796, 0.0])
+    text = live.apply(ParamChange("wing2", "SK_Y_M", 2.0, 1.5 * 0.8796), 1.0)
+    ramp_s = (2.0 - 1.5 * 0.8796) / sc.limits.live_ramp_mps
+    assert text.endswith(f"over {ramp_s:.2f} s")
+    np.testing.assert_allclose(scripts["wing2"].command(1.0 + ramp_s)[0], [2.0 * 0.8796, 2.0, 0.0])
+    np.testing.assert_allclose(live.values(2, 1.5), [2.0 * 0.8796, 2.0, 0.0])
+
+
+def test_live_ramp_speed_is_a_validated_scenario_key():
+    from jsbsim_wake.errors import InputError
+    from jsbsim_wake.scenario import load_scenario
+    assert load_scenario("echelon").limits.live_ramp_mps == 0.5
+    from jsbsim_wake.scenario import parse_scenario
+    from jsbsim_wake.tomlfile import read_named_toml
+    doc = read_named_toml("echelon", "scenarios", "scenario").doc
+    doc["limits"]["live_ramp_mps"] = 1.25
+    assert parse_scenario(doc, name="x").limits.live_ramp_mps == 1.25
+    for bad in (0.0, -1.0, "fast", 100.0):
+        doc["limits"]["live_ramp_mps"] = bad
+        with pytest.raises(InputError, match="limits.live_ramp_mps"):
+            parse_scenario(doc, name="x")
