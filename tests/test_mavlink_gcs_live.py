@@ -14,7 +14,6 @@ Every wait is bounded by a wall-clock deadline.
 from __future__ import annotations
 
 import math
-import os
 import socket
 import subprocess
 import sys

@@ -163,7 +163,6 @@ def test_protocol_version_crc_extra_matches_mavgen_on_the_definition(tmp_path):
 
 
 def test_qgroundcontrol_connection_sequence_gets_every_answer(gcs):
-    v1 = gcs.v1
     # 1-2. version and protocol, in MAVLink 1 as QGC asks before it has seen PROTOCOL_VERSION
     gcs.send(mavlink1.MAVLink_command_long_message(1, 1, mavlink1.MAV_CMD_REQUEST_MESSAGE, 0, 148, 0, 0, 0, 0, 0, 0),
              mavlink1.MAVLink_command_long_message(1, 1, mavlink1.MAV_CMD_REQUEST_MESSAGE, 0, 300, 0, 0, 0, 0, 0, 0),

@@ -24,6 +24,7 @@ from jsbsim_wake.control.trim import capture_trim
 from jsbsim_wake.errors import InputError, RunFault, WakeError
 from jsbsim_wake.jsbsim_io.loader import find_model
 from jsbsim_wake.jsbsim_io.properties import P
+from jsbsim_wake.mavlink.params import ParamChange
 from jsbsim_wake.record.metadata import LogLevel
 from jsbsim_wake.scenario import Role, Scenario, Turbulence
 from jsbsim_wake.sim.engine import AircraftSetup, CoSimulation
@@ -293,7 +294,7 @@ class Runner:
             reason, ok = f"error: {type(exc).__name__}: {exc}", False
         return self._stop(reason, ok, wall0, stats)
 
-    def _apply_live_change(self, change, t: float) -> None:
+    def _apply_live_change(self, change: ParamChange, t: float) -> None:
         """A ground station's validated PARAM_SET: edit the script from the next step on, record it."""
         text = self.live_parameters.apply(change, t)
         if self._recorder is not None:
