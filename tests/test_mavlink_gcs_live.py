@@ -37,8 +37,12 @@ from mavsdk.plugins.telemetry import Telemetry  # noqa: E402
 
 CLI = [sys.executable, "-m", "jsbsim_wake"]
 RUN_S = 16.0                 # wing2's scripted "close in" starts at 15 s: the live move comes first
+SPEED = "2"                  # paced at twice the wall clock (heartbeats stay 1 Hz of wall time)
 SYSIDS = {"lead": 1, "wing1": 2, "wing2": 3}
 DEADLINE_S = 90.0
+#: The first run of a test session compiles the numba kernels into the session's fresh cache
+#: (tests/conftest.py): on a loaded machine that alone can take a minute or more.
+STARTUP_S = 240.0
 MOVE_M = 0.5                 # the receiver (wing2) moves 0.5 m further right
 
 
@@ -62,12 +66,12 @@ def live(tmp_path_factory):
     port = free_port()
     system = mavsdk.Mavsdk(mavsdk.Configuration.create_with_component_type(mavsdk.ComponentType.GROUND_STATION))
     assert system.add_any_connection(f"udpin://127.0.0.1:{port}") == mavsdk.ConnectionResult.SUCCESS
-    proc = subprocess.Popen(CLI + ["run", "echelon", "--duration", str(RUN_S), "--out", str(out), "--quiet",
+    proc = subprocess.Popen(CLI + ["run", "echelon", "--duration", str(RUN_S), "--speed", SPEED, "--out", str(out), "--quiet",
                                    "--mavlink", f"udpout:127.0.0.1:{port}"],
                             stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
     seen: dict[int, dict] = defaultdict(dict)
     try:
-        deadline = time.monotonic() + DEADLINE_S
+        deadline = time.monotonic() + STARTUP_S
         while system.system_count() < len(SYSIDS) and time.monotonic() < deadline and proc.poll() is None:
             time.sleep(0.1)
         systems = {s.get_system_id(): s for s in system.get_systems()}
