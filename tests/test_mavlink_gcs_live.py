@@ -66,8 +66,8 @@ def live(tmp_path_factory):
     port = free_port()
     system = mavsdk.Mavsdk(mavsdk.Configuration.create_with_component_type(mavsdk.ComponentType.GROUND_STATION))
     assert system.add_any_connection(f"udpin://127.0.0.1:{port}") == mavsdk.ConnectionResult.SUCCESS
-    proc = subprocess.Popen(CLI + ["run", "echelon", "--duration", str(RUN_S), "--speed", SPEED, "--out", str(out), "--quiet",
-                                   "--mavlink", f"udpout:127.0.0.1:{port}"],
+    proc = subprocess.Popen(CLI + ["run", "echelon", "--duration", str(RUN_S), "--speed", SPEED, "--out", str(out),
+                                   "--quiet", "--mavlink", f"udpout:127.0.0.1:{port}"],
                             stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
     seen: dict[int, dict] = defaultdict(dict)
     try:
@@ -201,7 +201,7 @@ def test_replay_at_quarter_speed_keeps_wall_clock_heartbeats_and_read_only_param
 def test_a_flooding_ground_station_does_not_change_the_physics(tmp_path):
     quiet, flooded = tmp_path / "quiet.mcap", tmp_path / "flooded.mcap"
     run = CLI + ["run", "echelon", "--duration", "2", "--quiet"]
-    done = subprocess.run(run + ["--out", str(quiet)], capture_output=True, text=True, timeout=DEADLINE_S)
+    done = subprocess.run(run + ["--out", str(quiet)], capture_output=True, text=True, timeout=STARTUP_S)
     assert done.returncode == 0, done.stderr
     port = free_port()
     proc = subprocess.Popen(run + ["--out", str(flooded), "--speed", "20", "--mavlink", f"udpin:127.0.0.1:{port}"],
@@ -242,7 +242,7 @@ def test_a_flooding_ground_station_does_not_change_the_physics(tmp_path):
     flooder = threading.Thread(target=flood, daemon=True)
     flooder.start()
     try:
-        _, stderr = proc.communicate(timeout=DEADLINE_S)
+        _, stderr = proc.communicate(timeout=STARTUP_S)
     finally:
         stop.set()
         flooder.join(timeout=10)
