@@ -139,3 +139,15 @@ def test_mavproxy_default_modules_download_parameters_without_ftp_timeout_or_fen
                      if not line.startswith(("Loaded module", "Unloading module")))
     for complaint in ("FTP: request timed out", "fence breach", "fence", "Fence", "timed out", "timeout"):
         assert complaint not in said, f"{complaint!r} in MAVProxy output:\n{said}"
+    # MAVProxy's telemetry log holds both directions: it did try FTP first, got a NAK at once,
+    # and asked for the parameter list once per vehicle it selected, not again and again
+    from collections import Counter
+
+    from pymavlink import mavutil
+    tlog = mavutil.mavlink_connection(str(tmp_path / "mav.tlog"))
+    counts: Counter = Counter()
+    while (msg := tlog.recv_match()) is not None:
+        counts[(msg.get_srcSystem(), msg.get_type())] += 1
+    assert counts[(255, "FILE_TRANSFER_PROTOCOL")] >= 1
+    assert counts[(SYSIDS[0], "FILE_TRANSFER_PROTOCOL")] >= 1        # the NAK
+    assert 1 <= counts[(255, "PARAM_REQUEST_LIST")] <= 2
