@@ -299,3 +299,28 @@ def test_a_packet_that_fails_its_crc_is_skipped_and_the_next_one_answered(gcs):
     crc = x25crc()   # (the stream's own checksums are pymavlink's; this only shows the test packet was bad)
     crc.accumulate(bad[1:-2])
     assert crc.crc != struct.unpack("<H", bytes(bad[-2:]))[0]
+
+
+def test_a_signed_link_answers_only_correctly_signed_requests():
+    from jsbsim_wake.mavlink import SigningConfig
+    from jsbsim_wake.mavlink.signing import signing_timestamp_now
+    key = bytes(range(32))
+    tel = known_telemetry(1)
+    with udp_receiver() as sock:
+        port = sock.getsockname()[1]
+        with MavlinkStreamer.open(f"udpout:127.0.0.1:{port}", telemetry=tel, sysids=(1,),
+                                  signing=SigningConfig(key=key, link_id=0), parameters=Source()) as link:
+            station = Gcs(sock, link, tel)
+            station.rx.signing.secret_key = key
+            station.send(station.v2.param_request_list_encode(1, 1))           # unsigned: ignored
+            assert not station.take(1, "PARAM_VALUE")
+            wrong = mavlink2.MAVLink(None, srcSystem=GCS_SYSID, srcComponent=GCS_COMPID)
+            wrong.signing.secret_key, wrong.signing.sign_outgoing = bytes(32), True
+            wrong.signing.timestamp = signing_timestamp_now()
+            station.sock.sendto(wrong.param_request_list_encode(1, 1).pack(wrong), station.address)
+            station.step(40)
+            assert not station.take(1, "PARAM_VALUE")                           # wrong key: ignored
+            station.v2.signing.secret_key, station.v2.signing.sign_outgoing = key, True
+            station.v2.signing.timestamp = signing_timestamp_now()
+            station.send(station.v2.param_request_list_encode(1, 1))            # signed: answered
+            assert [p.param_id for p in station.take(1, "PARAM_VALUE")] == ["AP_TAS_MPS"]

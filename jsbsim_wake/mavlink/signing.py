@@ -28,7 +28,8 @@ SIGNING_TICKS_PER_S = 100_000
 
 @dataclass(frozen=True)
 class SigningConfig:
-    """Outgoing signing: the 32-byte secret key and the link id (0..255)."""
+    """Signing: the 32-byte secret key and the link id (0..255) of outgoing packets; incoming
+    requests must be signed with the same key."""
 
     key: bytes
     link_id: int = 0
