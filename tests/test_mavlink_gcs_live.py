@@ -179,7 +179,8 @@ def test_replay_at_quarter_speed_keeps_wall_clock_heartbeats_and_read_only_param
                         answers.append(m)
                 if first_s is not None and not sent:
                     sock.sendto(gcs.param_set_encode(3, 1, b"SK_Y_M", 9.0, 9).pack(gcs)
-                                + gcs.param_request_read_encode(3, 1, b"SK_X_M", -1).pack(gcs), sender)
+                                + gcs.param_request_read_encode(3, 1, b"SK_X_M", -1).pack(gcs)
+                                + gcs.param_set_encode(1, 1, b"AP_ALT_M", 160.0, 9).pack(gcs), sender)
                     sent = True
                 if first_s is not None and now - first_s > 4.5:
                     break
@@ -194,6 +195,7 @@ def test_replay_at_quarter_speed_keeps_wall_clock_heartbeats_and_read_only_param
         assert max(np.diff(beats)) < 1.5
     start = run.topic("wing2", AircraftTopic.AUTOPILOT)
     by_name = {m.param_id: m.param_value for m in answers}
+    assert by_name["AP_ALT_M"] == pytest.approx(150.0)        # the recorded scenario's command, unchanged
     assert by_name["SK_Y_M"] == pytest.approx(start["cmd_y_m"][0], abs=1e-5)    # unchanged: read-only
     assert by_name["SK_X_M"] == pytest.approx(start["cmd_x_m"][0], abs=1e-5)
 
