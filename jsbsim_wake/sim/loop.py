@@ -37,11 +37,13 @@ from jsbsim_wake.control.trim import capture_trim
 from jsbsim_wake.errors import InputError, RunFault, WakeError
 from jsbsim_wake.jsbsim_io.loader import find_model
 from jsbsim_wake.jsbsim_io.properties import P
+from jsbsim_wake.mavlink.params import ParamChange
 from jsbsim_wake.record.metadata import LogLevel
 from jsbsim_wake.scenario import Role, Scenario, Turbulence
 from jsbsim_wake.sim.autopilots import BuiltinAutopilots
 from jsbsim_wake.sim.controllers import ControllerContext, load_factory
 from jsbsim_wake.sim.engine import AircraftSetup, CoSimulation
+from jsbsim_wake.sim.live_params import LiveParameters
 from jsbsim_wake.sim.observation import N_CTRL
 from jsbsim_wake.sim.run_summary import RunOptions, RunStats, RunSummary, model_text
 from jsbsim_wake.sim.script import LeaderScript, TrailerScript
@@ -99,7 +101,8 @@ class StepLoop:
                 writer = WriterProcess()
             self._writer = writer
         if options.stream is not None:
-            self._stream = options.stream.open_streamer(self.sim.telemetry, self.scenario_sysids)
+            self._stream = options.stream.open_streamer(self.sim.telemetry, self.scenario_sysids,
+                                                        self.live_parameters)
         n = len(scenario.aircraft)
         #: the built-in autopilots' controls of the step being sensed, (n, N_CTRL), columns CTRL
         self.builtin_controls = np.zeros((n, N_CTRL))
@@ -155,11 +158,14 @@ class StepLoop:
         self.leader_script = LeaderScript.build(lead, lead.airspeed_mps, alt0)
         self.lead_index = sc.index(lead.name)
         self.spans_m = spans
+        # what ground stations see and set (PARAM_*); changes arrive through the streamer's queue
+        self.live_parameters = LiveParameters(sc, self.sim.telemetry, self.leader_script,
+                                              self.trailer_scripts, alt0)
 
     def _open_outputs(self) -> None:
         opts, sc, tel = self.options, self.scenario, self.sim.telemetry
         if opts.stream is not None and self._stream is None:
-            self._stream = opts.stream.open_streamer(tel, self.scenario_sysids)
+            self._stream = opts.stream.open_streamer(tel, self.scenario_sysids, self.live_parameters)
         if opts.out_path is not None:
             from jsbsim_wake.mavlink.replay import sysids_metadata
             from jsbsim_wake.record import Recorder, RunMetadata
@@ -332,6 +338,8 @@ class StepLoop:
             self._recorder.record(tel)
         if self._stream is not None:
             self._stream.update(tel)
+            for change in self._stream.take_changes():
+                self._apply_live_change(change, t)
         if not self._stats.update(t):
             raise RunFault("diverged: a state is not a number", t)
         if self.steps % CHECK_EVERY_STEPS == 0:
@@ -345,6 +353,12 @@ class StepLoop:
         self.steps += 1
         if self._pacer is not None:
             self._pacer.pace(t + self.scenario.dt_s)
+
+    def _apply_live_change(self, change: ParamChange, t: float) -> None:
+        """A ground station's validated PARAM_SET: edit the script from the next step on, record it."""
+        text = self.live_parameters.apply(change, t)
+        if self._recorder is not None:
+            self._recorder.event(t, LogLevel.INFO, text)
 
     def observe(self, i: int):
         """The observation of aircraft ``i`` at the sensed step (a snapshot)."""
