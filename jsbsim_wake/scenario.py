@@ -26,6 +26,8 @@ from jsbsim_wake.coupling_case import parse_model
 from jsbsim_wake.errors import InputError
 from jsbsim_wake.physics.coupling import CouplingModel
 from jsbsim_wake.physics.path_wake import DecayLaw, DecayParameters, NearField, PathWakeConfig
+from jsbsim_wake.physics.turbulence.milspec import Spectrum
+from jsbsim_wake.physics.turbulence.shared import SharedTurbulenceConfig, TurbulenceFieldMode
 from jsbsim_wake.tomlfile import bundled, read_named_toml
 
 DEFAULT_DT_S = 1.0 / 120.0
@@ -116,11 +118,37 @@ class Limits:
 
 @dataclass(frozen=True)
 class Atmosphere:
+    """Mean wind and turbulence.
+
+    ``turbulence_field`` chooses the source of the turbulence: ``jsbsim`` (the
+    default) runs JSBSim's own model ``turbulence`` in every FDM (seed + i);
+    ``shared`` generates one frozen field for the whole formation
+    (:mod:`jsbsim_wake.physics.turbulence`) from the same severity, 20 ft wind
+    and seed, with ``turbulence_spectrum`` and ``turbulence_resolution_m``
+    (finest grid spacing, m; default the smallest span / 6).
+    """
+
     wind_ned_mps: tuple[float, float, float] = (0.0, 0.0, 0.0)
     turbulence: Turbulence = Turbulence.NONE
     turbulence_severity: int = 0         #: milspec/tustin probability-of-exceedance index 0..7
     turbulence_wind_20ft_mps: float = 0.0
     seed: int | None = None
+    turbulence_field: TurbulenceFieldMode = TurbulenceFieldMode.JSBSIM
+    turbulence_spectrum: Spectrum = Spectrum.VON_KARMAN
+    turbulence_resolution_m: float | None = None
+
+    @property
+    def jsbsim_turbulence(self) -> Turbulence:
+        """The model to switch on in every FDM: NONE when the field is shared."""
+        return Turbulence.NONE if self.turbulence_field is TurbulenceFieldMode.SHARED else self.turbulence
+
+    def shared_turbulence(self) -> SharedTurbulenceConfig | None:
+        """The shared field's settings, None unless ``turbulence_field = "shared"``."""
+        if self.turbulence_field is not TurbulenceFieldMode.SHARED:
+            return None
+        return SharedTurbulenceConfig(self.turbulence_spectrum, self.turbulence_severity,
+                                      self.turbulence_wind_20ft_mps, self.seed,
+                                      self.turbulence_resolution_m)
 
 
 @dataclass(frozen=True)
@@ -293,6 +321,38 @@ def _aircraft(obj: Any, path: str) -> AircraftConfig:
         trailer_script=_trailer_script(script, v.join(path, "script")))
 
 
+def _atmosphere(atm: Any) -> Atmosphere:
+    seed = atm.get("seed")
+    field_mode = v.enum(atm.get("turbulence_field", "jsbsim"), "atmosphere.turbulence_field",
+                        TurbulenceFieldMode)
+    shared = field_mode is TurbulenceFieldMode.SHARED
+    if not shared:
+        for key in ("turbulence_spectrum", "turbulence_resolution_m"):
+            if key in atm:
+                raise InputError(f"atmosphere.{key}: applies only with turbulence_field = \"shared\"")
+    turbulence = v.enum(atm.get("turbulence", "none"), "atmosphere.turbulence", Turbulence)
+    if shared and turbulence in (Turbulence.STANDARD, Turbulence.CULP):
+        raise InputError(f"atmosphere.turbulence: {turbulence.value!r} is one of JSBSim's per-aircraft "
+                         "models; with turbulence_field = \"shared\" leave it out (or use milspec/tustin, "
+                         "whose severity and 20 ft wind set the shared field)")
+    resolution = atm.get("turbulence_resolution_m")
+    atmosphere = Atmosphere(
+        wind_ned_mps=tuple(v.vector(atm.get("wind_ned_mps", [0, 0, 0]), "atmosphere.wind_ned_mps", 3)),  # type: ignore[arg-type]
+        turbulence=turbulence,
+        turbulence_severity=v.integer(atm.get("turbulence_severity", 0), "atmosphere.turbulence_severity",
+                                      choices=range(8)),
+        turbulence_wind_20ft_mps=v.number(atm.get("turbulence_wind_20ft_mps", 0.0),
+                                          "atmosphere.turbulence_wind_20ft_mps", minimum=0.0, maximum=60.0),
+        seed=None if seed is None else v.integer(seed, "atmosphere.seed", minimum=0),
+        turbulence_field=field_mode,
+        turbulence_spectrum=v.enum(atm.get("turbulence_spectrum", "von_karman"),
+                                   "atmosphere.turbulence_spectrum", Spectrum),
+        turbulence_resolution_m=None if resolution is None else v.number(
+            resolution, "atmosphere.turbulence_resolution_m", exclusive_minimum=0.0, maximum=100.0))
+    atmosphere.shared_turbulence()    # validates the shared field's settings
+    return atmosphere
+
+
 def parse_scenario(doc: Any, *, name: str, source_text: str = "", source_path: str = "") -> Scenario:
     """Validate a scenario document (the parsed TOML)."""
     d = v.mapping(doc, "")
@@ -301,7 +361,8 @@ def parse_scenario(doc: Any, *, name: str, source_text: str = "", source_path: s
     v.check_keys(o, "origin", ("lat_deg", "lon_deg", "alt_m"))
     atm = v.mapping(d.get("atmosphere", {}), "atmosphere")
     v.check_keys(atm, "atmosphere", ("wind_ned_mps", "turbulence", "turbulence_severity",
-                                     "turbulence_wind_20ft_mps", "seed"))
+                                     "turbulence_wind_20ft_mps", "seed", "turbulence_field",
+                                     "turbulence_spectrum", "turbulence_resolution_m"))
     lim = v.mapping(d.get("limits", {}), "limits")
     v.check_keys(lim, "limits", ("max_separation_m", "max_alpha_deg", "min_airspeed_fraction",
                                  "max_airspeed_fraction", "min_agl_m"))
@@ -316,15 +377,7 @@ def parse_scenario(doc: Any, *, name: str, source_text: str = "", source_path: s
         max_airspeed_fraction=v.number(lim.get("max_airspeed_fraction", defaults.max_airspeed_fraction),
                                        "limits.max_airspeed_fraction", minimum=1.0),
         min_agl_m=v.number(lim.get("min_agl_m", defaults.min_agl_m), "limits.min_agl_m"))
-    seed = atm.get("seed")
-    atmosphere = Atmosphere(
-        wind_ned_mps=tuple(v.vector(atm.get("wind_ned_mps", [0, 0, 0]), "atmosphere.wind_ned_mps", 3)),  # type: ignore[arg-type]
-        turbulence=v.enum(atm.get("turbulence", "none"), "atmosphere.turbulence", Turbulence),
-        turbulence_severity=v.integer(atm.get("turbulence_severity", 0), "atmosphere.turbulence_severity",
-                                      choices=range(8)),
-        turbulence_wind_20ft_mps=v.number(atm.get("turbulence_wind_20ft_mps", 0.0),
-                                          "atmosphere.turbulence_wind_20ft_mps", minimum=0.0, maximum=60.0),
-        seed=None if seed is None else v.integer(seed, "atmosphere.seed", minimum=0))
+    atmosphere = _atmosphere(atm)
     items = v.get(d, "aircraft", "")
     if not isinstance(items, list) or len(items) < 2:
         raise InputError("aircraft: at least two [[aircraft]] tables are required")

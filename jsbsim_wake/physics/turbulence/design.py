@@ -1,0 +1,114 @@
+"""Nested periodic boxes that carry the field: period, spacing and bands.
+
+One box cannot span both the largest eddies (L up to 762 m, and a period
+that must be long against it) and the aircraft (spans of 9-60 m, gradients
+over half a span): 16 L / 1.5 m would be 8000 cells a side.  The field is
+therefore the sum of ``n_levels`` independent periodic boxes of
+``N_CELLS``^3 cells, each ``LEVEL_RATIO`` times finer than the previous one.
+Their spectral tensors are the full tensor times a partition of unity in
+|k| (``window``), so the sum has exactly the full tensor (independent
+Gaussian fields add their spectra).
+
+Band of level l (spacing dx_l, period P_l = N dx_l):
+
+* it takes over from level l-1 between the wavelengths 16 dx_(l-1) = P_l / 2
+  and 6 dx_(l-1): above P_l/2 the box's lattice of wavenumbers is too sparse,
+  below 6 dx_(l-1) the coarser box's trilinear interpolation is too lossy;
+* the finest level is tapered to zero between 10 dx and 5 dx; shorter waves
+  are not represented (the *resolved band* is lambda >= 10 dx_finest);
+* the coarsest level reaches down to its fundamental 2 pi / P_0, with
+  P_0 = ``PERIODS_PER_SCALE`` L_max.
+
+The tapers are cos^2 / sin^2 in log k, so the energy weights sum to one.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+from jsbsim_wake.errors import InputError
+
+N_CELLS = 128
+LEVEL_RATIO = 4
+#: Coarsest period over the largest scale length.
+PERIODS_PER_SCALE = 16.0
+#: Handover between levels and the top of the finest level, in cells of the coarser level.
+HANDOVER_CELLS = (16.0, 6.0)
+FINEST_TAPER_CELLS = (10.0, 5.0)
+MAX_LEVELS = 6
+
+
+@dataclass(frozen=True)
+class FieldDesign:
+    """The boxes of one field.
+
+    period_m:   side of the coarsest box, m (the field's period).
+    spacing_m:  (n_levels,) grid spacing of each level, m, coarsest first.
+    n_cells:    cells per side of every box.
+    """
+
+    period_m: float
+    spacing_m: tuple[float, ...]
+    n_cells: int = N_CELLS
+
+    @property
+    def n_levels(self) -> int:
+        return len(self.spacing_m)
+
+    @property
+    def finest_m(self) -> float:
+        return self.spacing_m[-1]
+
+    @property
+    def resolved_wavelength_m(self) -> tuple[float, float]:
+        """(shortest wavelength at full weight, shortest represented), m."""
+        return (FINEST_TAPER_CELLS[0] * self.finest_m, FINEST_TAPER_CELLS[1] * self.finest_m)
+
+    @property
+    def memory_bytes(self) -> int:
+        """Memory of the stored field (float32, three components)."""
+        return self.n_levels * self.n_cells**3 * 3 * 4
+
+    @classmethod
+    def for_scales(cls, max_length_m: float, finest_spacing_m: float,
+                   n_cells: int = N_CELLS) -> FieldDesign:
+        """Coarsest period PERIODS_PER_SCALE * L_max; levels until dx <= finest_spacing_m."""
+        if not (math.isfinite(max_length_m) and max_length_m > 0.0):
+            raise InputError(f"turbulence scale length: must be > 0, got {max_length_m!r}")
+        if not (math.isfinite(finest_spacing_m) and finest_spacing_m > 0.0):
+            raise InputError(f"turbulence_resolution_m: must be > 0, got {finest_spacing_m!r}")
+        period = PERIODS_PER_SCALE * max_length_m
+        spacing = [period / n_cells]
+        while spacing[-1] > finest_spacing_m * (1.0 + 1e-9):
+            if len(spacing) == MAX_LEVELS:
+                raise InputError(
+                    f"turbulence_resolution_m: {finest_spacing_m:g} m needs more than {MAX_LEVELS} "
+                    f"levels below a period of {period:.0f} m; choose >= {spacing[-1]:.3g} m")
+            spacing.append(spacing[-1] / LEVEL_RATIO)
+        return cls(period, tuple(spacing), n_cells)
+
+
+def _taper_down(k: np.ndarray, k_full: float, k_zero: float) -> np.ndarray:
+    """1 below k_full, 0 above k_zero, cos^2 in log k between."""
+    s = np.clip((np.log(np.maximum(k, 1e-300)) - math.log(k_full)) / math.log(k_zero / k_full), 0.0, 1.0)
+    return np.where(s >= 1.0, 0.0, np.cos(0.5 * math.pi * s) ** 2)
+
+
+def window(design: FieldDesign, level: int, k_rad_m: np.ndarray) -> np.ndarray:
+    """Energy weight of ``level`` at |k| (rad/m); the weights of all levels sum to 1 below the top taper."""
+    k = np.asarray(k_rad_m, dtype=float)
+    dx = design.spacing_m[level]
+    w = np.ones_like(k)
+    if level > 0:
+        dxc = design.spacing_m[level - 1]
+        w = w * (1.0 - _taper_down(k, 2 * math.pi / (HANDOVER_CELLS[0] * dxc),
+                                   2 * math.pi / (HANDOVER_CELLS[1] * dxc)))
+    if level < design.n_levels - 1:
+        w = w * _taper_down(k, 2 * math.pi / (HANDOVER_CELLS[0] * dx), 2 * math.pi / (HANDOVER_CELLS[1] * dx))
+    else:
+        w = w * _taper_down(k, 2 * math.pi / (FINEST_TAPER_CELLS[0] * dx),
+                            2 * math.pi / (FINEST_TAPER_CELLS[1] * dx))
+    return w
