@@ -21,7 +21,7 @@ from jsbsim_wake.physics.geometry import Geometry, gradient_lengths_m, receiver_
 from jsbsim_wake.physics.turbulence.design import FieldDesign, window
 from jsbsim_wake.physics.turbulence.field import TurbulenceField, generate
 from jsbsim_wake.physics.turbulence.milspec import Spectrum, TurbulenceIntensity, milspec_intensity
-from jsbsim_wake.physics.turbulence.sample import (TurbulenceOut, effective_turbulence,
+from jsbsim_wake.physics.turbulence.sample import (WORK_ROWS, TurbulenceOut, effective_turbulence,
                                                    gauss_legendre_tables, sample_points)
 from jsbsim_wake.physics.turbulence.spectra import (VON_KARMAN_A_OVER_L, correlation_longitudinal,
                                                     correlation_transverse, energy_spectrum,
@@ -151,7 +151,7 @@ def sinusoid_field(component: int, axis: int, amplitude: float, constant=(0.0, 0
     values[0, ..., component] += wave.reshape(shape).astype(np.float32)
     it = TurbulenceIntensity((1.0,) * 3, (100.0,) * 3)
     design = FieldDesign(P, (DX,), N)
-    return TurbulenceField(values, np.array([DX]), np.eye(3), np.zeros(3), design, Spectrum.VON_KARMAN,
+    return TurbulenceField(values, np.array([DX]), np.eye(3)[None], np.zeros(3), design, Spectrum.VON_KARMAN,
                            it, 0, np.ones(3), np.ones(3))
 
 
@@ -162,7 +162,8 @@ def effective(field: TurbulenceField, geometry: Geometry, model: CouplingModel, 
     out = np.zeros(6)
     effective_turbulence(field.values, field.spacing_m, field.R_box_from_ned, field.wind_ned_mps, t_s,
                          np.asarray(position, float), R_b_from_ned(*euler), sample_segments_b(geometry),
-                         wa, wb, gradient_lengths_m(geometry), model.rate_terms, nodes, wts, out)
+                         wa, wb, gradient_lengths_m(geometry), model.rate_terms, nodes, wts, out,
+                         np.empty((WORK_ROWS, 3)))
     return out
 
 

@@ -9,6 +9,11 @@ import json
 def run(args: argparse.Namespace) -> int:
     if args.coupling:
         return _coupling(args)
+    if args.turbulence:
+        from jsbsim_wake.bench import turbulence as tb
+        r = tb.run(repeats=args.repeats)
+        print(json.dumps({**tb.asdict(r), "ratio": r.ratio}, indent=2) if args.json else tb.report(r))
+        return 0
     from jsbsim_wake.bench import cosim
     from jsbsim_wake.bench import path as path_bench
     r = cosim.run(args.scenario, repeats=args.repeats)
@@ -60,6 +65,8 @@ def register(sub: argparse._SubParsersAction) -> None:
                                    "coupling core per vortex model with its error against quadrature.")
     p.add_argument("--json", action="store_true", help="print the results as JSON")
     p.add_argument("--coupling", action="store_true", help="benchmark the coupling core per vortex model")
+    p.add_argument("--turbulence", action="store_true",
+                   help="benchmark the shared turbulence field (generation, memory, per-aircraft step)")
     p.add_argument("--scenario", default="refueling", help="scenario of the co-simulation bench")
     p.add_argument("--repeats", type=int, default=7, help="timing repeats (median is reported)")
     p.add_argument("--no-accuracy", action="store_true", help="with --coupling: skip the error check")

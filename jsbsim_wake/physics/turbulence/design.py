@@ -19,6 +19,13 @@ Band of level l (spacing dx_l, period P_l = N dx_l):
 * the coarsest level reaches down to its fundamental 2 pi / P_0, with
   P_0 = ``PERIODS_PER_SCALE`` L_max.
 
+Along a flight path the band is narrower than in 3-D: the 1-D spectrum at a
+wavenumber integrates all 3-D wavenumbers above it, so it is complete only
+up to about 1/8 of the 3-D cutoff (:attr:`FieldDesign.path_band_m`:
+lambda >= 80 dx_finest, 119 m at dx = 1.5 m, 1.3 Hz at 150 m/s).  Above
+that the field still carries energy (the 3-D band reaches 10 dx), but less
+than the von Karman PSD.
+
 The tapers are cos^2 / sin^2 in log k, so the energy weights sum to one.
 """
 
@@ -39,6 +46,8 @@ PERIODS_PER_SCALE = 16.0
 HANDOVER_CELLS = (16.0, 6.0)
 FINEST_TAPER_CELLS = (10.0, 5.0)
 MAX_LEVELS = 6
+#: Shortest wavelength along a path with the full 1-D spectrum, in finest cells.
+PATH_BAND_CELLS = 80.0
 
 
 @dataclass(frozen=True)
@@ -66,6 +75,18 @@ class FieldDesign:
     def resolved_wavelength_m(self) -> tuple[float, float]:
         """(shortest wavelength at full weight, shortest represented), m."""
         return (FINEST_TAPER_CELLS[0] * self.finest_m, FINEST_TAPER_CELLS[1] * self.finest_m)
+
+    @property
+    def path_band_m(self) -> tuple[float, float]:
+        """(longest, shortest) wavelength along a flight path whose 1-D spectrum is the full one, m.
+
+        The 1-D spectrum at Omega integrates every |k| >= Omega, so the 3-D
+        taper above 2 pi / (10 dx) already depresses it well below: by 6 % at
+        lambda = 80 dx_finest for the von Karman form, 9 % at 60 dx, half at 20 dx
+        (:func:`~jsbsim_wake.physics.turbulence.spectra.band_limited_psd`).  At the
+        long end, P_0 / 4 keeps several lattice modes per octave.
+        """
+        return (self.period_m / 4.0, PATH_BAND_CELLS * self.finest_m)
 
     @property
     def memory_bytes(self) -> int:

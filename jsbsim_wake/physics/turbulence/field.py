@@ -34,12 +34,18 @@ transverse); the cross-spectra are the geometric means, and the field is no
 longer exactly divergence-free.  No shear (Mann's Gamma = 0) and no ground:
 the field is meant for flight above the surface layer.
 
-Box orientation.  The boxes are yawed by ``BOX_YAW_RAD`` = atan(1/phi)
-(31.7 deg, phi the golden ratio) from north, and the velocity is rotated
-back to NED, so that the cardinal and diagonal headings of a racetrack lie
-far from the lattice directions along which a periodic box repeats soonest
-(a straight leg along a lattice axis repeats every period).  Only a yaw, so
-the vertical stays vertical and the low-altitude anisotropy stays correct.
+Box orientation.  Each box is yawed from north and the velocity rotated back
+to NED (only a yaw, so the vertical stays vertical and the low-altitude
+anisotropy stays correct).  The coarsest box, whose period P_0 a long
+straight leg can notice, is yawed by ``BOX_YAW_RAD`` = atan(1/phi) (31.7 deg,
+phi the golden ratio), so that the cardinal and diagonal headings lie far
+from the lattice directions along which a periodic box repeats soonest (a
+leg along a lattice axis repeats every P_0).  The finer boxes get yaws drawn
+from the seed: a finer box's band starts two lattice shells above its
+fundamental, where the lattice is sparse and, seen along one fixed
+direction, puts its energy in a few lines (+-15 % bumps of the along-path
+spectrum in the hand-over bands); random yaws make the expected along-path
+spectrum the continuous one, and decorrelate the boxes' periodicities.
 
 Memory: n_levels * N^3 * 3 float32 (25 MB per level at N = 128).
 """
@@ -60,7 +66,7 @@ from jsbsim_wake.physics.turbulence.spectra import energy_spectrum
 BOX_YAW_RAD = math.atan(2.0 / (1.0 + math.sqrt(5.0)))
 
 
-def box_rotation(yaw_rad: float = BOX_YAW_RAD) -> np.ndarray:
+def box_rotation(yaw_rad: float) -> np.ndarray:
     """R_box_from_ned (3, 3): the box axes are NED yawed by ``yaw_rad``."""
     c, s = math.cos(yaw_rad), math.sin(yaw_rad)
     return np.array([[c, s, 0.0], [-s, c, 0.0], [0.0, 0.0, 1.0]])
@@ -73,7 +79,7 @@ class TurbulenceField:
     values:           (n_levels, N, N, N, 3) float32, velocity in box axes, m/s;
                       index [level, i_x, i_y, i_z, component] at x = i dx_level.
     spacing_m:        (n_levels,) float64 grid spacing, m.
-    R_box_from_ned:   (3, 3) rotation from NED to the box axes.
+    R_box_from_ned:   (n_levels, 3, 3) rotation from NED to each box's axes.
     wind_ned_mps:     (3,) mean wind that advects the field: the air at p at time
                       t is the field's value at p - W t.
     design, spectrum, intensity, seed: what produced it.
@@ -171,15 +177,18 @@ def generate(intensity: TurbulenceIntensity, spectrum: Spectrum, design: FieldDe
     if seed is None:
         seed = int(np.random.SeedSequence().entropy % (2**63))
     rng = np.random.default_rng(seed)
+    yaws = np.concatenate([[BOX_YAW_RAD], rng.uniform(0.0, 2.0 * math.pi, design.n_levels - 1)])
+    R = np.stack([box_rotation(y) for y in yaws])
     n = design.n_cells
     m_idx, inv_transfer, counts, (a1, a2, a3) = _lattice_tables(n)
     m_all = np.arange(counts.shape[1], dtype=float)
     m_all[0] = 1.0
     values = np.empty((design.n_levels, n, n, n, 3), dtype=np.float32)
     grid = np.empty((n, n, n), dtype=np.float32)
-    lattice = np.zeros(3)
+    lattice_ned = np.zeros(3)
     same = intensity.isotropic
     for lvl, dx in enumerate(design.spacing_m):
+        lattice = np.zeros(3)
         dk = 2.0 * math.pi / (n * dx)
         k = dk * np.sqrt(m_all)
         g2 = window(design, lvl, k) * dk**3 / (4.0 * math.pi * k**4)
@@ -201,8 +210,7 @@ def generate(intensity: TurbulenceIntensity, spectrum: Spectrum, design: FieldDe
             _inverse_fft_pruned(block, n, grid)
             values[lvl, ..., c] = grid
             lattice[c] += float(np.dot(counts[c], g2 * e_c)) * dk**2
-    R = box_rotation()
-    # box components -> NED (the pair 0, 1 shares sigma and L whenever they differ from 2)
-    lattice_ned = (R.T**2) @ lattice
+        # box components -> NED (the pair 0, 1 shares sigma and L whenever they differ from 2)
+        lattice_ned += (R[lvl].T ** 2) @ lattice
     return TurbulenceField(values, np.array(design.spacing_m, dtype=float), R, wind, design, spectrum,
                            intensity, seed, lattice_ned, _band_variance(intensity, spectrum, design))

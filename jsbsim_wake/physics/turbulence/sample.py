@@ -2,7 +2,7 @@
 
 Sampling a point: the field is frozen and advected with the mean wind W, so
 the air at p (NED from the VL origin, m) at time t has the velocity of the
-stored field at ``q = R_box_from_ned (p - W t)``, summed over the levels
+stored field at ``q = R_box_from_ned[l] (p - W t)`` in each level l, summed
 (trilinear interpolation in each periodic box, wrapped by index), rotated back
 to NED.  Periodic in every box axis with the coarsest period P_0: any position
 and any time are valid; a run never leaves the field.
@@ -15,8 +15,9 @@ Secs. III.B and V), the same code as for the vortices:
 2. along each half-line, with s in [0, 1] from the inner end,
    ``I0 = int_0^1 W ds`` and ``I1 = int_0^1 s W ds`` are integrated by
    Gauss-Legendre quadrature of the sampled field, level by level, with
-   ``clamp(ceil(length / dx) + 1, 2, MAX_NODES)`` nodes (two nodes integrate
-   I0 and I1 of a linear field exactly; one more node per cell crossed).
+   ``min(ceil(length / (2 dx)) + 2, MAX_NODES)`` nodes (two nodes integrate
+   I0 and I1 of a linear field exactly; one more node per two cells crossed,
+   as the field's shortest waves span five).
    A level whose cells are more than twice the aircraft's largest half-line
    (``LINEARISE_BELOW``) is linear over the aircraft up to the interpolant's
    cross terms: it is evaluated once at the c.m. with its gradient, and I0,
@@ -48,6 +49,12 @@ from jsbsim_wake.physics.geometry import receiver_lines
 
 #: Most Gauss-Legendre nodes per half-line and level.
 MAX_NODES = 12
+#: Gauss-Legendre nodes per cell crossed (plus two): the field's band ends at
+#: 5 cells a wavelength, and the kernel's error against dense quadrature is
+#: tested (tests/test_turbulence_models.py).
+NODES_PER_CELL = 0.5
+#: Rows of the scratch array of :func:`effective_turbulence`.
+WORK_ROWS = 70
 #: A level whose spacing exceeds the aircraft's largest half-line by this factor is
 #: linearised about the c.m. (value and gradient of its trilinear interpolant).
 LINEARISE_BELOW = 0.5
@@ -156,79 +163,86 @@ def sample_points(values, spacing_m, R_box_from_ned, wind_ned_mps, t_s, points_n
     acc = np.empty(3)
     q = np.empty(3)
     for p in range(points_ned_m.shape[0]):
-        for i in range(3):
-            q[i] = 0.0
-            for j in range(3):
-                q[i] += R_box_from_ned[i, j] * (points_ned_m[p, j] - wind_ned_mps[j] * t_s)
-        acc[:] = 0.0
-        for lvl in range(values.shape[0]):
-            inv = 1.0 / spacing_m[lvl]
-            _trilinear_add(values[lvl], q[0] * inv, q[1] * inv, q[2] * inv, 1.0, acc)
         for j in range(3):
-            out_ned_mps[p, j] = (R_box_from_ned[0, j] * acc[0] + R_box_from_ned[1, j] * acc[1]
-                                 + R_box_from_ned[2, j] * acc[2])
+            out_ned_mps[p, j] = 0.0
+        for lvl in range(values.shape[0]):
+            R = R_box_from_ned[lvl]
+            inv = 1.0 / spacing_m[lvl]
+            for i in range(3):
+                q[i] = 0.0
+                for j in range(3):
+                    q[i] += R[i, j] * (points_ned_m[p, j] - wind_ned_mps[j] * t_s)
+            acc[:] = 0.0
+            _trilinear_add(values[lvl], q[0] * inv, q[1] * inv, q[2] * inv, 1.0, acc)
+            for j in range(3):
+                out_ned_mps[p, j] += R[0, j] * acc[0] + R[1, j] * acc[1] + R[2, j] * acc[2]
 
 
 @njit(cache=True)
 def effective_turbulence(values, spacing_m, R_box_from_ned, wind_ned_mps, t_s, position_ned_m,
                          R_b_from_ned, segments_b, w_alpha, w_beta, lengths_m, rate_terms,
-                         gl_nodes, gl_weights, out):
+                         gl_nodes, gl_weights, out, work):
     """Effective turbulent wind (NED, m/s) and air rates (body, rad/s) on one aircraft.
 
-    values, spacing_m, R_box_from_ned, wind_ned_mps: the field
+    values, spacing_m, R_box_from_ned (n_levels, 3, 3), wind_ned_mps: the field
         (:class:`~jsbsim_wake.physics.turbulence.field.TurbulenceField`);
     t_s: time since the field was frozen, s; position_ned_m: (3,) c.m. NED from
         the VL origin, m; R_b_from_ned: (3, 3);
     segments_b (6, 2, 3), w_alpha, w_beta (6, 3), lengths_m (3,), rate_terms:
         the receiver's tables (:class:`~jsbsim_wake.physics.coupling.ReceiverTables`);
     gl_nodes, gl_weights: :func:`gauss_legendre_tables`;
-    out: (6,), columns :class:`TurbulenceOut`.
+    out: (6,), columns :class:`TurbulenceOut`; work: (WORK_ROWS, 3) scratch
+        (no allocation in the hot loop).
     """
-    p0 = np.empty((6, 3))
-    e = np.empty((6, 3))
+    p0 = work[0:6]
+    e = work[6:12]
+    A0 = work[12:18]         # NED components, summed over the levels
+    A1 = work[18:24]
+    L0 = work[24:30]         # one level's integrals, its box components
+    L1 = work[30:36]
+    b0 = work[36:42]
+    be = work[42:48]
+    I0 = work[48:54]
+    I1 = work[54:60]
+    grad = work[60:63]
+    ref = work[63]           # the field at the c.m., NED
+    lref = work[64]
+    qc = work[65]
+    u = work[66]
+    ref_b = work[67]
+    lengths = work[68:70].ravel()
     receiver_lines(position_ned_m, R_b_from_ned, segments_b, p0, e)
-    # box components -> body axes
-    M = np.empty((3, 3))
-    for i in range(3):
-        for j in range(3):
-            M[i, j] = (R_b_from_ned[i, 0] * R_box_from_ned[j, 0] + R_b_from_ned[i, 1] * R_box_from_ned[j, 1]
-                       + R_b_from_ned[i, 2] * R_box_from_ned[j, 2])
     # the aircraft's largest extent decides, per level, quadrature or linearisation
     extent = 0.0
     for k in range(6):
         extent = max(extent, math.sqrt(e[k, 0] ** 2 + e[k, 1] ** 2 + e[k, 2] ** 2))
-    qc = np.empty(3)
-    for i in range(3):
-        qc[i] = 0.0
-        for j in range(3):
-            qc[i] += R_box_from_ned[i, j] * (position_ned_m[j] - wind_ned_mps[j] * t_s)
-    A0 = np.zeros((6, 3))    # box components, accumulated over the levels
-    A1 = np.zeros((6, 3))
-    b0 = np.empty((6, 3))
-    be = np.empty((6, 3))
-    lengths = np.empty(6)
     for k in range(6):
-        for i in range(3):
-            b0[k, i] = 0.0
-            be[k, i] = 0.0
-            for j in range(3):
-                b0[k, i] += R_box_from_ned[i, j] * (p0[k, j] - wind_ned_mps[j] * t_s)
-                be[k, i] += R_box_from_ned[i, j] * e[k, j]
-        lengths[k] = math.sqrt(be[k, 0] ** 2 + be[k, 1] ** 2 + be[k, 2] ** 2)
-    u = np.empty(3)
-    val = np.empty(3)
-    grad = np.empty((3, 3))
-    ref = np.zeros(3)        # the field at the c.m., box components
+        lengths[k] = math.sqrt(e[k, 0] ** 2 + e[k, 1] ** 2 + e[k, 2] ** 2)
+    A0[:, :] = 0.0
+    A1[:, :] = 0.0
+    ref[:] = 0.0
     max_nodes = gl_nodes.shape[1]
     for lvl in range(values.shape[0]):
+        R = R_box_from_ned[lvl]
         inv = 1.0 / spacing_m[lvl]
         box = values[lvl]
+        for i in range(3):
+            qc[i] = 0.0
+            for j in range(3):
+                qc[i] += R[i, j] * (position_ned_m[j] - wind_ned_mps[j] * t_s)
+        for k in range(6):
+            for i in range(3):
+                b0[k, i] = 0.0
+                be[k, i] = 0.0
+                for j in range(3):
+                    b0[k, i] += R[i, j] * (p0[k, j] - wind_ned_mps[j] * t_s)
+                    be[k, i] += R[i, j] * e[k, j]
+        L0[:, :] = 0.0
+        L1[:, :] = 0.0
         if extent <= LINEARISE_BELOW * spacing_m[lvl]:
             # the aircraft spans a fraction of a cell: the level's field is linear over it,
             # W = W_c + G (q - q_c), and its line integrals follow in closed form
-            _trilinear_gradient(box, qc[0] * inv, qc[1] * inv, qc[2] * inv, val, grad)
-            for c in range(3):
-                ref[c] += val[c]
+            _trilinear_gradient(box, qc[0] * inv, qc[1] * inv, qc[2] * inv, lref, grad)
             for k in range(6):
                 for c in range(3):
                     g_d0 = 0.0
@@ -238,30 +252,33 @@ def effective_turbulence(values, spacing_m, R_box_from_ned, wind_ned_mps, t_s, p
                         g_e += grad[c, i] * be[k, i]
                     g_d0 *= inv
                     g_e *= inv
-                    A0[k, c] += val[c] + g_d0 + 0.5 * g_e
-                    A1[k, c] += 0.5 * (val[c] + g_d0) + g_e / 3.0
-            continue
-        _trilinear_add(box, qc[0] * inv, qc[1] * inv, qc[2] * inv, 1.0, ref)
-        for k in range(6):
-            nn = int(math.ceil(lengths[k] * inv)) + 1
-            nn = min(max(nn, 2), max_nodes)
-            for g in range(nn):
-                s = gl_nodes[nn, g]
-                u[:] = 0.0
-                _trilinear_add(box, (b0[k, 0] + s * be[k, 0]) * inv, (b0[k, 1] + s * be[k, 1]) * inv,
-                               (b0[k, 2] + s * be[k, 2]) * inv, gl_weights[nn, g], u)
-                for c in range(3):
-                    A0[k, c] += u[c]
-                    A1[k, c] += s * u[c]
-    I0 = np.empty((6, 3))
-    I1 = np.empty((6, 3))
-    for k in range(6):
-        for i in range(3):
-            I0[k, i] = M[i, 0] * A0[k, 0] + M[i, 1] * A0[k, 1] + M[i, 2] * A0[k, 2]
-            I1[k, i] = M[i, 0] * A1[k, 0] + M[i, 1] * A1[k, 1] + M[i, 2] * A1[k, 2]
-    ref_b = np.empty(3)
+                    L0[k, c] = lref[c] + g_d0 + 0.5 * g_e
+                    L1[k, c] = 0.5 * (lref[c] + g_d0) + g_e / 3.0
+        else:
+            lref[:] = 0.0
+            _trilinear_add(box, qc[0] * inv, qc[1] * inv, qc[2] * inv, 1.0, lref)
+            for k in range(6):
+                nn = int(math.ceil(NODES_PER_CELL * lengths[k] * inv)) + 2
+                nn = min(nn, max_nodes)
+                for g in range(nn):
+                    s = gl_nodes[nn, g]
+                    u[:] = 0.0
+                    _trilinear_add(box, (b0[k, 0] + s * be[k, 0]) * inv, (b0[k, 1] + s * be[k, 1]) * inv,
+                                   (b0[k, 2] + s * be[k, 2]) * inv, gl_weights[nn, g], u)
+                    for c in range(3):
+                        L0[k, c] += u[c]
+                        L1[k, c] += s * u[c]
+        for j in range(3):
+            ref[j] += R[0, j] * lref[0] + R[1, j] * lref[1] + R[2, j] * lref[2]
+            for k in range(6):
+                A0[k, j] += R[0, j] * L0[k, 0] + R[1, j] * L0[k, 1] + R[2, j] * L0[k, 2]
+                A1[k, j] += R[0, j] * L1[k, 0] + R[1, j] * L1[k, 1] + R[2, j] * L1[k, 2]
+    # NED -> body axes
     for i in range(3):
-        ref_b[i] = M[i, 0] * ref[0] + M[i, 1] * ref[1] + M[i, 2] * ref[2]
+        ref_b[i] = R_b_from_ned[i, 0] * ref[0] + R_b_from_ned[i, 1] * ref[1] + R_b_from_ned[i, 2] * ref[2]
+        for k in range(6):
+            I0[k, i] = R_b_from_ned[i, 0] * A0[k, 0] + R_b_from_ned[i, 1] * A0[k, 1] + R_b_from_ned[i, 2] * A0[k, 2]
+            I1[k, i] = R_b_from_ned[i, 0] * A1[k, 0] + R_b_from_ned[i, 1] * A1[k, 1] + R_b_from_ned[i, 2] * A1[k, 2]
     res = np.empty(12)
     combine_about(I0, I1, ref_b, w_alpha, w_beta, lengths_m, rate_terms, res)
     for j in range(3):
@@ -282,7 +299,8 @@ def turbulence_step(values, spacing_m, R_box_from_ned, wind_ned_mps, t_s, positi
     w_alpha, w_beta (n, 6, 3), lengths_m (n, 3), rate_terms (n,) int64;
     out (n, 6), columns :class:`TurbulenceOut`.
     """
+    work = np.empty((WORK_ROWS, 3))
     for a in range(positions_ned_m.shape[0]):
         effective_turbulence(values, spacing_m, R_box_from_ned, wind_ned_mps, t_s, positions_ned_m[a],
                              R_b_from_ned[a], segments_b[a], w_alpha[a], w_beta[a], lengths_m[a],
-                             rate_terms[a], gl_nodes, gl_weights, out[a])
+                             rate_terms[a], gl_nodes, gl_weights, out[a], work)

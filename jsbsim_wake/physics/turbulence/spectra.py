@@ -127,3 +127,24 @@ def correlation_transverse(spectrum: Spectrum, length_m: float, r_m: np.ndarray)
     x = xi[pos]
     out[pos] = _VK_F * x ** (1.0 / 3.0) * (_bessel_k(1.0 / 3.0, x) - 0.5 * x * _bessel_k(2.0 / 3.0, x))
     return out.reshape(r.shape)
+
+
+def band_limited_psd(spectrum: Spectrum, sigma_mps: float, length_m: float, omega_rad_m: np.ndarray,
+                     weight, longitudinal: bool, n_points: int = 4000) -> np.ndarray:
+    """One-sided 1-D PSD along a line of an isotropic field whose E(k) is multiplied by weight(k).
+
+    ``F11(O) = int_O^inf E W / k (1 - O^2/k^2) dk`` (longitudinal) and
+    ``F22(O) = int_O^inf E W / k (1 + O^2/k^2) / 2 dk`` (transverse), (m/s)^2/(rad/m).
+    With W = 1 they are :func:`psd_longitudinal` and :func:`psd_transverse`.
+    A 3-D cutoff at k_c depresses the 1-D spectrum well below k_c, because
+    every |k| >= Omega contributes at Omega: for the von Karman form by 10 %
+    at Omega = k_c / 6 and by half at k_c / 2.
+    """
+    out = []
+    for om in np.atleast_1d(np.asarray(omega_rad_m, dtype=float)):
+        k = om * np.geomspace(1.0, 1e4, n_points)
+        e = energy_spectrum(spectrum, sigma_mps, length_m, k) * weight(k) / k
+        r = (om / k) ** 2
+        integrand = e * (1.0 - r) if longitudinal else 0.5 * e * (1.0 + r)
+        out.append(np.trapezoid(integrand, k))
+    return np.array(out)

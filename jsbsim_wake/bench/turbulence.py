@@ -1,0 +1,172 @@
+"""Cost of the shared turbulence field: generation, memory, and the per-step kernel.
+
+``python -m jsbsim_wake.bench.turbulence`` (or ``jsbsim-wake bench --turbulence``).
+
+The formation is the bundled ``refueling`` pair (737 tanker and F-16
+receiver, their coupling geometries) at 25,000 ft, severity 4, the
+default design (finest spacing = the smaller span / 6).  The field is
+periodic, so generation does not depend on the run's duration: one field
+serves a 600 s run as well as a 60 s one.
+
+Per-step cost: the compiled :func:`~jsbsim_wake.physics.turbulence.sample.turbulence_step`
+called from a compiled loop, as the fused step kernel will call it, with the
+aircraft advancing 1/120 s per step (so that the cache behaves as in a run),
+side by side with the vortex kernel for the same pair
+(:func:`~jsbsim_wake.physics.coupling.evaluate`, tanker -> receiver).  Wall
+and CPU (process) time are both reported: on a shared machine the wall time
+includes other processes' share of the cores.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import math
+import time
+import tracemalloc
+from dataclasses import asdict, dataclass
+
+import numpy as np
+from numba import njit
+
+from jsbsim_wake.physics.coupling import (DIAG_SIZE, OUT_SIZE, CouplingModel, ReceiverTables, evaluate)
+from jsbsim_wake.physics.frames import R_b_from_ned
+from jsbsim_wake.physics.geometry import Geometry, effective_tips_b
+from jsbsim_wake.physics.turbulence.sample import turbulence_step
+from jsbsim_wake.physics.turbulence.shared import SharedTurbulence, SharedTurbulenceConfig
+
+DEG = math.pi / 180.0
+#: The refueling scenario's geometries (spans and chords: JSBSim's 737 and f16 metrics).
+TANKER = Geometry(span_m=28.88, mean_chord_m=4.17, sweep_rad=25 * DEG, dihedral_rad=6 * DEG,
+                  body_aft_m=17.9, body_fwd_m=15.5, body_half_height_m=1.9)
+RECEIVER = Geometry(span_m=9.144, mean_chord_m=3.45, sweep_rad=32 * DEG, body_aft_m=7.7,
+                    body_fwd_m=7.3, body_half_height_m=1.3)
+ALTITUDE_M = 7620.0
+AIRSPEED_MPS = 149.19
+DT_S = 1.0 / 120.0
+
+
+@dataclass(frozen=True)
+class TurbulenceBench:
+    n_levels: int
+    period_m: float
+    finest_m: float
+    memory_mb: float
+    generation_peak_mb: float
+    generation_wall_s: float
+    generation_cpu_s: float
+    turbulence_us_per_aircraft_wall: float
+    turbulence_us_per_aircraft_cpu: float
+    wake_us_per_pair_wall: float
+    wake_us_per_pair_cpu: float
+
+    @property
+    def ratio(self) -> float:
+        """Turbulence per aircraft over the vortex kernel per pair (CPU time)."""
+        return self.turbulence_us_per_aircraft_cpu / self.wake_us_per_pair_cpu
+
+
+@njit(cache=True)
+def _turbulence_loop(n_steps, values, spacing, R_box, wind, positions, R_b, seg, wa, wb, ln, rt, gn, gw,
+                     out, v_step):
+    acc = 0.0
+    for i in range(n_steps):
+        for a in range(positions.shape[0]):
+            positions[a, 0] += v_step
+        turbulence_step(values, spacing, R_box, wind, i * 0.008333333333333333, positions, R_b, seg,
+                        wa, wb, ln, rt, gn, gw, out)
+        acc += out[0, 0]
+    return acc
+
+
+@njit(cache=True)
+def _wake_loop(n_steps, rx_state, seg, wa, wb, ln, rate_terms, code, kc, nu, gen_state, tips, out, diag,
+               v_step):
+    acc = 0.0
+    for i in range(n_steps):
+        rx_state[0] += v_step
+        gen_state[0, 0] += v_step
+        evaluate(rx_state, seg, wa, wb, ln, rate_terms, code, kc, nu, gen_state, tips, out, diag)
+        acc += out[0]
+    return acc
+
+
+def _timed(fn, *args) -> tuple[float, float]:
+    c0 = time.process_time()
+    t0 = time.perf_counter()
+    fn(*args)
+    return time.perf_counter() - t0, time.process_time() - c0
+
+
+def run(steps: int = 12000, repeats: int = 5, seed: int = 1) -> TurbulenceBench:
+    model = CouplingModel.paper_best()
+    cfg = SharedTurbulenceConfig(severity=4, wind_20ft_mps=15.0, seed=seed)
+    geos = [TANKER, RECEIVER]
+    SharedTurbulence.build(cfg, ALTITUDE_M, (5.0, -3.0, 0.0), geos, model)     # warm the caches
+    gen = []
+    for r in range(repeats if repeats < 3 else 3):
+        if r == 0:
+            tracemalloc.start()
+        c0, t0 = time.process_time(), time.perf_counter()
+        shared = SharedTurbulence.build(cfg, ALTITUDE_M, (5.0, -3.0, 0.0), geos, model)
+        gen.append((time.perf_counter() - t0, time.process_time() - c0))
+        if r == 0:
+            peak = tracemalloc.get_traced_memory()[1]
+            tracemalloc.stop()
+    f = shared.field
+    head, tail = shared.kernel_args()
+    positions = np.array([[0.0, 0.0, -ALTITUDE_M], [-28.0, 0.0, -ALTITUDE_M + 10.0]])
+    R_b = np.stack([R_b_from_ned(0.0, 0.05, 0.0), R_b_from_ned(0.0, 0.06, 0.0)])
+    out = shared.new_output()
+    v_step = AIRSPEED_MPS * DT_S
+    _turbulence_loop(10, *head, positions, R_b, *tail, out, v_step)
+    tables = ReceiverTables.build(RECEIVER, model)
+    rx_state = np.array([-28.0, 0.0, -ALTITUDE_M + 10.0, 0.0, 0.06, 0.0])
+    gen_state = np.array([[0.0, 0.0, -ALTITUDE_M, 0.0, 0.05, 0.0, 0.05, 0.0, AIRSPEED_MPS, 150.0]])
+    tips = effective_tips_b(TANKER)[None]
+    w_out, diag = np.empty(OUT_SIZE), np.empty((1, DIAG_SIZE))
+    wake_args = (rx_state, tables.segments_b, tables.w_alpha, tables.w_beta, tables.lengths_m,
+                 tables.rate_terms, tables.model_code, tables.core_coefficient, tables.viscosity_m2_s,
+                 gen_state, tips, w_out, diag, v_step)
+    _wake_loop(10, *wake_args)
+    turb, wake = [], []
+    for _ in range(repeats):       # interleaved, median of each
+        turb.append(_timed(_turbulence_loop, steps, *head, positions, R_b, *tail, out, v_step))
+        wake.append(_timed(_wake_loop, steps, *wake_args))
+    turb_a = np.median(np.array(turb), axis=0) / (steps * positions.shape[0]) * 1e6
+    wake_a = np.median(np.array(wake), axis=0) / steps * 1e6
+    gen_a = np.min(np.array(gen), axis=0)
+    return TurbulenceBench(f.design.n_levels, f.design.period_m, f.design.finest_m,
+                           f.design.memory_bytes / 1e6, peak / 1e6, float(gen_a[0]), float(gen_a[1]),
+                           float(turb_a[0]), float(turb_a[1]), float(wake_a[0]), float(wake_a[1]))
+
+
+def report(r: TurbulenceBench) -> str:
+    return "\n".join([
+        "shared turbulence field: refueling pair (737 + F-16), 25,000 ft, severity 4, von Karman",
+        f"  design          {r.n_levels} levels of 128^3, period {r.period_m / 1000:.1f} km, "
+        f"finest {r.finest_m:.2f} m",
+        f"  memory          {r.memory_mb:.0f} MB stored (float32), {r.generation_peak_mb:.0f} MB peak "
+        "while generating",
+        f"  generation      {r.generation_wall_s:.2f} s wall, {r.generation_cpu_s:.2f} s CPU "
+        "(once per run, any duration: the field is periodic)",
+        f"  per aircraft    {r.turbulence_us_per_aircraft_wall:.2f} us wall, "
+        f"{r.turbulence_us_per_aircraft_cpu:.2f} us CPU per step (target 5 us)",
+        f"  vortex kernel   {r.wake_us_per_pair_wall:.2f} us wall, {r.wake_us_per_pair_cpu:.2f} us CPU "
+        f"per pair; turbulence / wake = {r.ratio:.2f} (CPU)",
+    ])
+
+
+def main(argv: list[str] | None = None) -> int:
+    p = argparse.ArgumentParser(prog="python -m jsbsim_wake.bench.turbulence", description=__doc__.split("\n")[0])
+    p.add_argument("--steps", type=int, default=12000, help="steps per timing repeat (default 12000 = 100 s)")
+    p.add_argument("--repeats", type=int, default=5, help="interleaved timing repeats (median reported)")
+    p.add_argument("--json", action="store_true", help="print the results as JSON")
+    args = p.parse_args(argv)
+    r = run(steps=args.steps, repeats=args.repeats)
+    print(json.dumps({**asdict(r), "ratio": r.ratio}, indent=2) if args.json else report(r))
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())
