@@ -11,5 +11,7 @@ Data flow of one evaluation (Dogan et al. 2005, Secs. III-V)::
            --> effective rates                                         Eqs. 44-48
 
 ``coupling`` ties these together for one receiver and any number of
-generators (superposition).
+generators (superposition).  ``turbulence`` is one frozen turbulence field
+shared by the formation, averaged along the same lines by the same
+``averaging`` code.
 """
