@@ -100,6 +100,11 @@ class Runner:
             raise InputError(f"--duration: must be > 0, got {self.duration_s}")
         if options.speed is not None and not options.speed > 0:
             raise InputError(f"--speed: must be > 0, got {options.speed}")
+        if scenario.atmosphere.shared_turbulence() is not None:
+            # the field exists (jsbsim_wake.physics.turbulence) but is not in the step loop yet:
+            # refuse rather than run without the turbulence the scenario asks for
+            raise InputError("atmosphere.turbulence_field: \"shared\" is not wired into the step loop "
+                             "yet; use \"jsbsim\" (JSBSim's own turbulence per aircraft)")
         leaders = [a for a in scenario.aircraft if a.role is Role.LEADER]
         if len(leaders) != 1:
             raise InputError(f"aircraft: exactly one leader is supported, got {len(leaders)}")
