@@ -11,6 +11,11 @@ def run(args: argparse.Namespace) -> int:
         return _coupling(args)
     if args.scaling:
         return _scaling(args)
+    if args.turbulence:
+        from jsbsim_wake.bench import turbulence as tb
+        r = tb.run(repeats=args.repeats)
+        print(json.dumps({**tb.asdict(r), "ratio": r.ratio}, indent=2) if args.json else tb.report(r))
+        return 0
     from jsbsim_wake.bench import cosim
     from jsbsim_wake.bench import path as path_bench
     r = cosim.run(args.scenario, repeats=args.repeats)
@@ -83,6 +88,8 @@ def register(sub: argparse._SubParsersAction) -> None:
     p.add_argument("--coupling", action="store_true", help="benchmark the coupling core per vortex model")
     p.add_argument("--scaling", action="store_true",
                    help="the step loop for 2, 4 and 8 aircraft (wake and recording on)")
+    p.add_argument("--turbulence", action="store_true",
+                   help="benchmark the shared turbulence field (generation, memory, per-aircraft step)")
     p.add_argument("--scenario", default="refueling", help="scenario of the co-simulation bench")
     p.add_argument("--repeats", type=int, default=7, help="timing repeats (median is reported)")
     p.add_argument("--no-accuracy", action="store_true", help="with --coupling: skip the error check")

@@ -67,6 +67,11 @@ class StepLoop:
             raise InputError(f"--duration: must be > 0, got {self.duration_s}")
         if options.speed is not None and not options.speed > 0:
             raise InputError(f"--speed: must be > 0, got {options.speed}")
+        if scenario.atmosphere.shared_turbulence() is not None:
+            # the field exists (jsbsim_wake.physics.turbulence) but is not in the step loop yet:
+            # refuse rather than run without the turbulence the scenario asks for
+            raise InputError("atmosphere.turbulence_field: \"shared\" is not wired into the step loop "
+                             "yet; use \"jsbsim\" (JSBSim's own turbulence per aircraft)")
         leaders = [a for a in scenario.aircraft if a.role is Role.LEADER]
         if len(leaders) != 1:
             raise InputError(f"aircraft: exactly one leader is supported, got {len(leaders)}")
@@ -220,8 +225,8 @@ class StepLoop:
         except WakeError as exc:
             self._stop(str(exc), False)
             return False
-        if sc.atmosphere.turbulence is not Turbulence.NONE:
-            sim.set_turbulence(sc.atmosphere.turbulence.jsbsim_code, sc.atmosphere.turbulence_severity,
+        if sc.atmosphere.jsbsim_turbulence is not Turbulence.NONE:
+            sim.set_turbulence(sc.atmosphere.jsbsim_turbulence.jsbsim_code, sc.atmosphere.turbulence_severity,
                                sc.atmosphere.turbulence_wind_20ft_mps, sc.atmosphere.seed)
         self.autopilots = BuiltinAutopilots(sc, self.gains, self.trims, self.leader_script,
                                             self.trailer_scripts, sim.telemetry)
