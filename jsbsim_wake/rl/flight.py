@@ -42,12 +42,12 @@ SEED_LIMIT = 2**31 - 1024
 class StepResult:
     """What one environment step gives, per agent (rows in agent order)."""
 
-    observations: np.ndarray    #: (k, N_OBS) float64, OBS columns
-    rewards: np.ndarray         #: (k,)
+    observations: np.ndarray    #: (k, N_OBS) float64, OBS columns (the flight's buffer: valid until the next step)
+    rewards: np.ndarray         #: (k,) (the flight's buffer)
     terminated: bool            #: a fault ended the episode
     truncated: bool             #: the episode reached its duration
     stale: bool                 #: the state was not finite: the observations are the last finite ones
-    controls: np.ndarray        #: (k, N_CTRL) the controls flown at the last simulation step
+    controls: np.ndarray        #: (k, N_CTRL) the controls flown at the last simulation step (the buffer)
 
 
 def steps_per_action(agent_hz: float, dt_s: float) -> int:
@@ -185,7 +185,7 @@ class Flight:
         truncated = loop.done and loop.ok
         if terminated:
             rewards -= w.fault_cost(self.scenario.limits.max_separation_m, self.n_env_steps - self.env_steps)
-        return StepResult(obs.copy(), rewards.copy(), terminated, truncated, stale, u.copy())
+        return StepResult(obs, rewards, terminated, truncated, stale, u)
 
     def _observe(self) -> np.ndarray:
         """The agents' observations from the telemetry (float64, the internal buffer)."""

@@ -23,6 +23,7 @@ from jsbsim_wake.rl.flight import SEED_LIMIT, Flight
 from jsbsim_wake.rl.layout import OBS_DTYPE, action_space, observation_space
 from jsbsim_wake.rl.reward import RewardWeights
 from jsbsim_wake.scenario import Role, Scenario, load_scenario
+from jsbsim_wake.sim.observation import N_CTRL
 
 
 class StationKeepingEnv(gymnasium.Env[np.ndarray, np.ndarray]):
@@ -104,9 +105,10 @@ class StationKeepingEnv(gymnasium.Env[np.ndarray, np.ndarray]):
     def step(self, action: np.ndarray) -> tuple[np.ndarray, float, bool, bool, dict[str, Any]]:
         """Hold ``action`` (CTRL columns) for one agent period; see the class docstring."""
         a = np.asarray(action, dtype=float)
-        if a.shape != (4,):
-            raise InputError(f"action: must have shape (4,) (aileron, elevator, rudder, throttle), got {a.shape}")
-        r = self._flight.step(self._flight.clip(a[None, :]))
+        if a.shape != (N_CTRL,):
+            raise InputError(f"action: must have shape ({N_CTRL},) (aileron, elevator, rudder, throttle), "
+                             f"got {a.shape}")
+        r = self._flight.step(self._flight.clip(a.reshape(1, N_CTRL)))
         return (r.observations[0].astype(OBS_DTYPE), float(r.rewards[0]), r.terminated, r.truncated,
                 self._flight.info(0, r.stale))
 
