@@ -123,6 +123,24 @@ def test_reward_is_the_weighted_position_error_and_control_effort() -> None:
     env.close()
 
 
+def test_a_state_that_is_not_finite_repeats_the_last_observation() -> None:
+    from jsbsim_wake.rl.kernels import finish_step
+    last = np.zeros((2, N_OBS))
+    obs = np.zeros((2, N_OBS))
+    obs[:, OBS.ERR_X_M:OBS.ERR_Z_M + 1] = [[3.0, 4.0, 0.0], [0.0, 0.0, 2.0]]
+    effort = np.array([0.8, 0.0])                   # summed over 4 simulation steps
+    rewards = np.zeros(2)
+    assert not finish_step(obs, last, effort, 4, 0.5, 2.0, rewards)
+    np.testing.assert_array_equal(rewards, [-(0.5 * 5.0 + 2.0 * 0.2), -(0.5 * 2.0)])
+    np.testing.assert_array_equal(last, obs)
+    bad = obs.copy()
+    bad[1, OBS.THETA_RAD] = np.nan
+    bad[0, OBS.ERR_X_M] = 6.0
+    assert finish_step(bad, last, np.zeros(2), 1, 0.5, 2.0, rewards)
+    assert bad[1, OBS.THETA_RAD] == 0.0 and last[0, OBS.ERR_X_M] == 6.0
+    np.testing.assert_array_equal(rewards, [-0.5 * np.hypot(6.0, 4.0), -1.0])
+
+
 # ------------------------------------------------------------------ seeds
 def test_reset_with_a_seed_repeats_the_episode_bit_for_bit() -> None:
     sc = jw.load_scenario("refueling")

@@ -57,8 +57,8 @@ class StationKeepingParallelEnv(ParallelEnv):
         self.residual = residual
         self.agent_hz = float(agent_hz)
         self.render_mode = None
-        self._observation_spaces = {a: observation_space() for a in self.possible_agents}
-        self._action_spaces = {a: action_space(residual) for a in self.possible_agents}
+        self.observation_spaces = {a: observation_space() for a in self.possible_agents}
+        self.action_spaces = {a: action_space(residual) for a in self.possible_agents}
         self._slot = {a: j for j, a in enumerate(self.possible_agents)}
         self._actions = np.zeros((len(self.possible_agents), N_CTRL))
         self._given = np.zeros(len(self.possible_agents), dtype=bool)
@@ -69,10 +69,10 @@ class StationKeepingParallelEnv(ParallelEnv):
         return self._flight
 
     def observation_space(self, agent: str) -> spaces.Box:
-        return self._observation_spaces[agent]
+        return self.observation_spaces[agent]
 
     def action_space(self, agent: str) -> spaces.Box:
-        return self._action_spaces[agent]
+        return self.action_spaces[agent]
 
     def reset(self, seed: int | None = None, options: dict | None = None
               ) -> tuple[dict[str, np.ndarray], dict[str, dict]]:
