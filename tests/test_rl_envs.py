@@ -28,6 +28,7 @@ import jsbsim_wake as jw  # noqa: E402
 from jsbsim_wake.errors import InputError  # noqa: E402
 from jsbsim_wake.rl import (CTRL, ENV_ID, MODULE_ENV_ID, N_OBS, OBS, StationKeepingEnv,  # noqa: E402
                             StationKeepingParallelEnv)
+from jsbsim_wake.record.topics import AircraftTopic  # noqa: E402
 from jsbsim_wake.scenario import Turbulence  # noqa: E402
 from jsbsim_wake.sim.loop import StepLoop  # noqa: E402
 from jsbsim_wake.sim.telemetry import AC  # noqa: E402
@@ -244,9 +245,16 @@ def test_a_fault_terminates_with_the_penalty(tmp_path: Path) -> None:
     assert reward < -0.1 * 400.0 * remaining                    # the separation-limit rule
     with pytest.raises(InputError, match="episode is over"):
         env.step(dive)
+    # the next episode records to its own file, ended by close()
+    env.reset(seed=1)
+    for _ in range(3):
+        env.step(np.array([0.0, 0.0, 0.0, 0.5], dtype=np.float32))
     env.close()
     run = jw.load_run(out)
     assert run.complete and run.status == info["reason"]
+    second = jw.load_run(tmp_path / "dive-1.mcap")
+    assert second.complete and second.status == "stopped by the caller"
+    assert len(second.topic("receiver", AircraftTopic.STATE)["t_s"]) == 12
 
 
 # ------------------------------------------------------------- bad input
