@@ -29,7 +29,8 @@ from jsbsim_wake.rl.layout import ACTION_HIGH, ACTION_LOW, N_OBS, OBS
 from jsbsim_wake.rl.reward import RewardWeights
 from jsbsim_wake.scenario import Role, Scenario
 from jsbsim_wake.session import Session
-from jsbsim_wake.sim.observation import N_CTRL
+from jsbsim_wake.sim.observation import CTRL, N_CTRL
+from jsbsim_wake.sim.loop import StepLoop
 from jsbsim_wake.sim.telemetry import AC
 
 _REL_V = slice(OBS.REL_VX_MPS, OBS.REL_VZ_MPS + 1)
@@ -120,7 +121,8 @@ class Flight:
         self._started = False
 
     @property
-    def loop(self):
+    def loop(self) -> StepLoop:
+        """The step loop of the current episode."""
         return self.session.loop
 
     # ---------------------------------------------------------------- episodes
@@ -131,7 +133,10 @@ class Flight:
         if loop.done:
             raise RunFault(f"the episode could not start: {loop.reason}")
         trims = [loop.trims[n] for n in self.names]
-        self._trim_u = np.array([(t.aileron, t.elevator, t.rudder, t.throttle) for t in trims])
+        trim_u = self._trim_u = np.zeros((len(trims), N_CTRL))
+        for j, t in enumerate(trims):
+            trim_u[j, CTRL.AILERON], trim_u[j, CTRL.ELEVATOR] = t.aileron, t.elevator
+            trim_u[j, CTRL.RUDDER], trim_u[j, CTRL.THROTTLE] = t.rudder, t.throttle
         self._trim_v = np.array([t.airspeed_mps for t in trims])
         obs = self._observe()
         if not np.isfinite(obs).all():
