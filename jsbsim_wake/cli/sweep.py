@@ -1,4 +1,10 @@
-"""``jsbsim-wake sweep SWEEP`` and ``jsbsim-wake sweeps``."""
+"""``jsbsim-wake sweep SWEEP`` and ``jsbsim-wake sweeps``.
+
+Exit status: 0 when every run is a result (completed or diverged: physical
+outcomes), 1 when any run failed (an exception; the table is written all the
+same and the summary names the first error), 2 for bad input or a cluster
+that cannot run the sweep (one line on stderr).
+"""
 
 from __future__ import annotations
 
@@ -7,13 +13,23 @@ import math
 import sys
 from pathlib import Path
 
+#: seconds to wait for the first worker (jsbsim_wake.sweep.cluster.DEFAULT_WORKER_WAIT_S; not
+#: imported here: the command line must not import the sweep machinery to build its parser)
+DEFAULT_WORKER_WAIT_S = 15.0
+
 
 def _summary_lines(result) -> list[str]:
     spec, cols = result.spec, result.columns
     status = ", ".join(f"{n} {s}" for s, n in sorted(result.counts.items()))
+    where = f"{result.n_workers} workers" if result.n_workers else "serial"
     lines = [f"sweep           {spec.name} ({spec.kind.value}, {result.n_runs} runs: {status})",
              f"skipped         {result.n_skipped} already finished",
-             f"wall time       {result.wall_time_s:.1f} s"]
+             f"wall time       {result.wall_time_s:.1f} s for {result.n_ran} runs ({where})"
+             + (f", {result.runs_per_s:.2f} runs/s" if result.n_ran else "")]
+    first = result.first_error()
+    if first is not None:
+        lines.append(f"failed          {result.n_failed} of {result.n_runs} runs; "
+                     f"first: run {first[0]}: {first[1]}")
     ok = [i for i, s in enumerate(cols["status"]) if s == "completed"]
     for name in spec.metric_names:
         values = [cols[name][i] for i in ok if cols[name][i] is not None and math.isfinite(cols[name][i])]
@@ -53,12 +69,21 @@ def sweep(args: argparse.Namespace) -> int:
         raise InputError("--workers: not with --scheduler (the cluster has its own workers)")
     spec = load_sweep(args.sweep)
     out = Path(args.out) if args.out is not None else Path("sweeps") / spec.name
+    if not (args.worker_wait > 0 and math.isfinite(args.worker_wait)):
+        raise InputError(f"--worker-wait: must be > 0 s, got {args.worker_wait}")
     options = ExecOptions(out_dir=out, workers=default_workers() if args.workers is None else args.workers,
                           scheduler=args.scheduler, limit=args.limit,
-                          progress=sys.stderr.isatty() and not args.quiet)
+                          progress=sys.stderr.isatty() and not args.quiet,
+                          worker_wait_s=args.worker_wait)
     result = run_sweep(spec, options)
     if not args.quiet:
         print("\n".join(_summary_lines(result)))
+    if result.n_failed:
+        first = result.first_error()
+        print(f"jsbsim-wake sweep: {result.n_failed} of {result.n_runs} runs failed "
+              f"(first: run {first[0]}: {first[1]}); the table is written, a rerun retries them",
+              file=sys.stderr)
+        return 1
     return 0
 
 
@@ -83,6 +108,9 @@ def register(sub: argparse._SubParsersAction) -> None:
                    "number of CPUs; 0: run serially in this process)")
     p.add_argument("--out", metavar="DIR", help="output directory (default sweeps/<name>)")
     p.add_argument("--limit", type=int, metavar="N", help="only the first N runs of the design")
+    p.add_argument("--worker-wait", type=float, metavar="S", default=DEFAULT_WORKER_WAIT_S,
+                   help="seconds to wait for the first worker of the cluster (default "
+                        f"{DEFAULT_WORKER_WAIT_S:.0f}); then exit 2")
     p.add_argument("--quiet", action="store_true", help="no progress bar and no summary")
     p.set_defaults(func=sweep)
     s = sub.add_parser("sweeps", help="list the bundled sweeps")

@@ -4,9 +4,15 @@ Dask distributes :func:`jsbsim_wake.sweep.tasks.execute` over batches of
 runs.  By default a :class:`~dask.distributed.LocalCluster` of N worker
 processes with one thread each is started (JSBSim and numba then run in the
 workers, one run per process at a time); ``scheduler`` connects to an
-existing cluster instead (its workers need jsbsim_wake installed).  A worker
-that dies is replaced by its nanny and the scheduler gives its task to
-another worker; a task that kills workers repeatedly ends as failed rows.
+existing cluster instead (its workers need the same jsbsim_wake installed,
+nothing else: the model files travel with the tasks and recordings come back
+to this process).  Before any task is sent the cluster is checked and every
+worker warmed up (:mod:`.cluster`).  A worker that dies is replaced by its
+nanny and the scheduler gives its task to another worker; a task that kills
+workers repeatedly ends as failed rows.
+
+Recordings (``keep = "mcap"``) are written by this process under
+``OUT/runs/<key>.mcap`` (atomically), before their row enters the journal.
 """
 
 from __future__ import annotations
@@ -22,11 +28,13 @@ from pathlib import Path
 from typing import Any
 
 from jsbsim_wake.errors import InputError
+from jsbsim_wake.sweep.cluster import DEFAULT_WORKER_WAIT_S
 from jsbsim_wake.sweep.spec import RESERVED_COLUMNS, Keep, RunSpec, SweepSpec
 from jsbsim_wake.sweep.table import Journal, build_columns, write_tables
-from jsbsim_wake.sweep.tasks import Batch, Row, Status, execute
+from jsbsim_wake.sweep.tasks import Batch, BatchResult, Row, Status, execute
 
 SOURCE_COPY_NAME = "sweep.toml"
+RECORDINGS_DIR = "runs"
 
 
 def default_workers() -> int:
@@ -40,6 +48,7 @@ class ExecOptions:
     scheduler: str | None = None                            #: address of an existing cluster
     limit: int | None = None                                #: only the first N runs of the design
     progress: bool = False                                  #: show a progress bar on stderr
+    worker_wait_s: float = DEFAULT_WORKER_WAIT_S            #: how long to wait for the first worker
 
 
 @dataclass(frozen=True)
@@ -52,13 +61,30 @@ class SweepResult:
     wall_time_s: float
     files: tuple[Path, ...]
     columns: dict[str, list[Any]]
+    n_ran: int = 0                    #: runs executed by this call (unique, not skipped)
+    n_workers: int = 0                #: 0: serial
+
+    @property
+    def runs_per_s(self) -> float:
+        """Runs executed per second of this call's wall time (set-up included)."""
+        return self.n_ran / self.wall_time_s if self.wall_time_s > 0 else float("nan")
+
+    @property
+    def n_failed(self) -> int:
+        return self.counts.get(Status.FAILED.value, 0)
+
+    def first_error(self) -> tuple[int, str] | None:
+        """(run, error) of the first failed run in design order."""
+        for run, status, error in zip(self.columns["run"], self.columns["status"], self.columns["error"]):
+            if status == Status.FAILED.value:
+                return run, error or "no error text"
+        return None
 
 
-def _batches(spec: SweepSpec, runs: list[RunSpec], out_dir: Path) -> Iterator[Batch]:
-    mcap_dir = str(out_dir / "runs") if spec.keep is Keep.MCAP else None
+def _batches(spec: SweepSpec, runs: list[RunSpec]) -> Iterator[Batch]:
     for i in range(0, len(runs), spec.batch):
         yield Batch(spec.kind, tuple(runs[i:i + spec.batch]), spec.metrics, spec.static_metrics,
-                    mcap_dir, spec.record_rate_hz)
+                    spec.keep is Keep.MCAP, spec.record_rate_hz)
 
 
 def _failed_rows(batch: Batch, error: str) -> list[Row]:
@@ -77,43 +103,76 @@ def _progress_bar(total: int, enabled: bool, name: str):
                 dynamic_ncols=True)
 
 
-def _run_serial(batches: list[Batch], journal: Journal, bar) -> None:
+class _Sink:
+    """Takes each task's result: writes its recordings, then appends its rows to the journal."""
+
+    def __init__(self, journal: Journal, out_dir: Path, bar) -> None:
+        self.journal, self.bar = journal, bar
+        self.recordings = out_dir / RECORDINGS_DIR
+
+    def __call__(self, result: BatchResult) -> None:
+        for row in result.rows:
+            data = result.recordings.get(row["key"])
+            if data is not None:
+                self._write(row, data)
+        self.journal.append(result.rows)
+        self.bar.update(len(result.rows))
+
+    def _write(self, row: Row, data: bytes) -> None:
+        name = f"{row['key']}.mcap"
+        path, tmp = self.recordings / name, self.recordings / f".{name}.tmp"
+        try:
+            self.recordings.mkdir(parents=True, exist_ok=True)
+            tmp.write_bytes(data)
+            os.replace(tmp, path)       # a rerun replaces the partial recording of a failed run
+        except OSError as exc:
+            tmp.unlink(missing_ok=True)
+            row["status"] = Status.FAILED.value
+            row["error"] = f"cannot write the recording {str(path)!r}: {exc.strerror or exc}"
+            return
+        row["mcap"] = f"{RECORDINGS_DIR}/{name}"
+
+
+def _run_serial(batches: list[Batch], sink: _Sink) -> None:
     for batch in batches:
-        rows = execute(batch)
-        journal.append(rows)
-        bar.update(len(rows))
+        sink(execute(batch))
 
 
-def _run_dask(batches: list[Batch], journal: Journal, bar, options: ExecOptions) -> None:
+def _run_dask(batches: list[Batch], sink: _Sink, options: ExecOptions) -> int:
+    """Run ``batches`` on Dask; returns the number of workers."""
     from dask.distributed import Client, LocalCluster, as_completed
+
+    from jsbsim_wake.sweep.cluster import check_workers, connect, warm_workers
 
     cluster = None
     if options.scheduler is not None:
-        try:
-            client = Client(options.scheduler, timeout=10)
-        except (OSError, TimeoutError, ValueError) as exc:
-            raise InputError(f"--scheduler: cannot connect to {options.scheduler!r} ({exc})") from None
+        client = connect(options.scheduler)
+        where = f"--scheduler {client.scheduler.address}"
     else:
         cluster = LocalCluster(n_workers=options.workers, threads_per_worker=1, processes=True,
                                host="127.0.0.1", dashboard_address=None,
                                silence_logs=logging.CRITICAL)
         client = Client(cluster)
+        where = "local cluster"
     try:
+        n_workers = check_workers(client, where, options.worker_wait_s)
+        warm_workers(client, batches[0])
         futures = client.map(execute, batches, pure=False)
         origin = {f.key: b for f, b in zip(futures, batches)}
         for future in as_completed(futures):
             if future.status == "finished":
-                rows = future.result()
+                result = future.result()
             else:   # the task itself died (e.g. it killed its workers again and again)
                 exc = future.exception()
-                rows = _failed_rows(origin[future.key], f"{type(exc).__name__}: {exc}".replace("\n", " "))
-            journal.append(rows)
-            bar.update(len(rows))
+                result = BatchResult(_failed_rows(origin[future.key],
+                                                  f"{type(exc).__name__}: {exc}".replace("\n", " ")))
+            sink(result)
             future.release()
     finally:
         client.close()
         if cluster is not None:
             cluster.close()
+    return n_workers
 
 
 def table_columns(spec: SweepSpec, runs: list[RunSpec], rows: dict[str, Row]) -> dict[str, list[Any]]:
@@ -154,13 +213,15 @@ def run_sweep(spec: SweepSpec, options: ExecOptions) -> SweepResult:
     finished = journal.finished_keys()
     # a design may hold the same run twice (e.g. where two grids cross): it runs once
     todo = list({r.key: r for r in reversed(runs) if r.key not in finished}.values())[::-1]
-    batches = list(_batches(spec, todo, out_dir))
+    batches = list(_batches(spec, todo))
+    n_workers = 0
     with _progress_bar(len(todo), options.progress, spec.name) as bar:
+        sink = _Sink(journal, out_dir, bar)
         if batches:
             if options.workers == 0 and options.scheduler is None:
-                _run_serial(batches, journal, bar)
+                _run_serial(batches, sink)
             else:
-                _run_dask(batches, journal, bar, options)
+                n_workers = _run_dask(batches, sink, options)
     columns = table_columns(spec, runs, journal.read())
     files = write_tables(columns, out_dir)
     if spec.plots:
@@ -168,4 +229,4 @@ def run_sweep(spec: SweepSpec, options: ExecOptions) -> SweepResult:
         files += write_heatmaps(spec, columns, out_dir)
     counts = dict(Counter(columns["status"]))
     return SweepResult(spec, out_dir, len(runs), sum(r.key in finished for r in runs), counts,
-                       time.perf_counter() - wall0, tuple(files), columns)
+                       time.perf_counter() - wall0, tuple(files), columns, len(todo), n_workers)

@@ -57,7 +57,7 @@ import tomllib
 from dataclasses import dataclass
 from enum import Enum
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
@@ -68,6 +68,9 @@ from jsbsim_wake.sweep.metrics import MetricKind, MetricSpec, telemetry_column
 from jsbsim_wake.sweep.params import STATIC_PARAMETERS, apply_parameter
 from jsbsim_wake.sweep.static import DEFAULT_STATIC_BASE, STATIC_METRICS, static_point
 from jsbsim_wake.tomlfile import bundled, read_named_toml
+
+if TYPE_CHECKING:   # the models module imports jsbsim; static sweeps do without it
+    from jsbsim_wake.sweep.models import ModelFiles
 
 #: bump when the meaning of a row changes, so that old journals are not reused
 FORMAT_VERSION = 1
@@ -124,12 +127,17 @@ class RunSpec:
 
 @dataclass(frozen=True)
 class DynamicRun:
-    """The worker's input for one dynamic run."""
+    """The worker's input for one dynamic run.
+
+    ``scenario_doc`` keeps ``aircraft_dir`` as written (for the recording);
+    the worker runs on ``models`` instead (:mod:`jsbsim_wake.sweep.models`).
+    """
 
     scenario_doc: dict[str, Any]
     scenario_name: str
     duration_s: float | None
     wake_coupling: bool
+    models: ModelFiles | None = None     #: the user's / project's model folders the run needs
 
 
 @dataclass(frozen=True)
@@ -167,9 +175,13 @@ def _sha(text: str) -> str:
     return hashlib.sha256(text.encode()).hexdigest()
 
 
-def run_key(fingerprint: str, params: dict[str, Any]) -> str:
-    """Stable hash of one run: the sweep's fingerprint and the run's parameters."""
-    return _sha(_canonical({"fingerprint": fingerprint, "params": params}))[:20]
+def run_key(fingerprint: str, params: dict[str, Any], models: str | None = None) -> str:
+    """Stable hash of one run: the sweep's fingerprint, the run's parameters and the
+    digest of the model files it carries (an edited model is not a finished run)."""
+    doc: dict[str, Any] = {"fingerprint": fingerprint, "params": params}
+    if models is not None:
+        doc["models"] = models
+    return _sha(_canonical(doc))[:20]
 
 
 def _json_value(value: Any, where: str) -> Any:
@@ -288,20 +300,24 @@ def _design(d: dict[str, Any]) -> list[list[tuple[str, Any, str]]]:
 
 # ------------------------------------------------------------------------ dynamic
 
-def _base_document(ref: str, sweep_dir: Path | None) -> tuple[dict[str, Any], str]:
-    """The base scenario's TOML document and name (validated by the scenario loader)."""
+def _base_document(ref: str, sweep_dir: Path | None) -> tuple[dict[str, Any], str, str]:
+    """The base scenario's TOML document, name and file ("" for a bundled one).
+
+    Validated by the scenario loader; the file is what a relative
+    ``aircraft_dir`` resolves against, in ``sweep`` exactly as in ``run``.
+    """
     from jsbsim_wake.scenario import bundled_scenarios
     if ref in bundled_scenarios():
         sc = load_scenario(ref)
-    else:
-        path = Path(ref)
-        if not path.is_absolute() and sweep_dir is not None and (sweep_dir / path).exists():
-            path = sweep_dir / path
-        try:
-            sc = load_scenario(str(path))
-        except InputError as exc:
-            raise InputError(f"scenario: {exc}") from None
-    return tomllib.loads(sc.source_text), sc.name
+        return tomllib.loads(sc.source_text), sc.name, ""
+    path = Path(ref)
+    if not path.is_absolute() and sweep_dir is not None and (sweep_dir / path).exists():
+        path = sweep_dir / path
+    try:
+        sc = load_scenario(str(path))
+    except InputError as exc:
+        raise InputError(f"scenario: {exc}") from None
+    return tomllib.loads(sc.source_text), sc.name, str(path.resolve())
 
 
 def _apply_dynamic(doc: dict[str, Any], options: dict[str, Any], name: str, value: Any,
@@ -314,9 +330,9 @@ def _apply_dynamic(doc: dict[str, Any], options: dict[str, Any], name: str, valu
         apply_parameter(doc, name, value, where)
 
 
-def _check_scenario(doc: dict[str, Any], name: str, where: str):
+def _check_scenario(doc: dict[str, Any], name: str, where: str, source_path: str = ""):
     try:
-        return parse_scenario(doc, name=name)
+        return parse_scenario(doc, name=name, source_path=source_path)
     except InputError as exc:
         raise InputError(f"{where}: {exc}") from None
 
@@ -467,12 +483,14 @@ def parse_sweep(doc: Any, *, name: str, source_text: str = "", source_path: str 
         if "static" in d:
             raise InputError("static: only for kind = \"static\"")
         ref = v.string(v.get(d, "scenario", ""), "scenario")
-        base_doc, scenario_name = _base_document(ref, sweep_dir)
+        from jsbsim_wake.sweep.models import ModelCollector
+        base_doc, scenario_name, scenario_path = _base_document(ref, sweep_dir)
+        collector = ModelCollector()
         base_options: dict[str, Any] = {"duration_s": None, "wake_coupling": True}
         for key, value in fixed.items():
             _apply_dynamic(base_doc, base_options, key, _json_value(value, v.join("set", key)),
                            v.join("set", key))
-        base_scenario = _check_scenario(base_doc, scenario_name, "set")
+        base_scenario = _check_scenario(base_doc, scenario_name, "set", scenario_path)
         metrics = _dynamic_metrics(d.get("metrics"), base_scenario)
         static_metrics = ()
         fingerprint = _sha(_canonical({"v": FORMAT_VERSION, "kind": kind.value, "base": base_doc,
@@ -489,13 +507,19 @@ def parse_sweep(doc: Any, *, name: str, source_text: str = "", source_path: str 
                 if token not in checked:
                     alone, alone_options = copy.deepcopy(base_doc), dict(base_options)
                     _apply_dynamic(alone, alone_options, pname, value, where)
-                    _check_scenario(alone, scenario_name, where)
+                    _check_scenario(alone, scenario_name, where, scenario_path)
                     checked.add(token)
                 _apply_dynamic(doc, options, pname, value, where)
-            _check_scenario(doc, scenario_name, f"run {i}")
+            scenario = _check_scenario(doc, scenario_name, f"run {i}", scenario_path)
+            try:
+                models = collector.collect(scenario)
+            except InputError as exc:
+                raise InputError(f"run {i}: {exc}") from None
             params = {pname: value for pname, value, _ in run}
-            payload = DynamicRun(doc, scenario_name, options["duration_s"], options["wake_coupling"])
-            runs.append(RunSpec(i, run_key(fingerprint, params), tuple(params.items()), payload))
+            payload = DynamicRun(doc, scenario_name, options["duration_s"], options["wake_coupling"],
+                                 models)
+            key = run_key(fingerprint, params, None if models is None else models.digest)
+            runs.append(RunSpec(i, key, tuple(params.items()), payload))
 
     metric_names = static_metrics if kind is SweepKind.STATIC else tuple(m.name for m in metrics)
     columns = [*RESERVED_COLUMNS, *parameters]

@@ -5,15 +5,23 @@ serial mode).  They never raise for a run's own trouble: an exception inside
 a run becomes a row with status ``failed`` and the error text, and a run the
 runner stopped early (divergence, trim failure) is a row with status
 ``diverged`` and its reason, with the metrics of what was simulated.
+
+A run reads its models from the files carried in its task
+(:mod:`jsbsim_wake.sweep.models`), so a worker needs only the package.  With
+``keep = "mcap"`` the run records into a temporary file on the worker and its
+bytes come back in the :class:`BatchResult`; the client writes them under its
+``--out`` folder.  A recording larger than :data:`MAX_RECORDING_BYTES` is not
+sent back: the run is then ``failed`` with that reason (its metrics are kept).
 """
 
 from __future__ import annotations
 
 import json
 import math
+import tempfile
 import time
 import traceback
-from dataclasses import dataclass
+from dataclasses import dataclass, field, replace
 from enum import Enum
 from pathlib import Path
 from typing import Any
@@ -25,6 +33,11 @@ from jsbsim_wake.sweep.spec import DynamicRun, RunSpec, SweepKind
 from jsbsim_wake.sweep.static import StaticPoint, evaluate_static
 
 Row = dict[str, Any]
+
+#: the largest recording a worker sends back to the client (one message of that size)
+MAX_RECORDING_BYTES = 256 * 1024 * 1024
+#: simulated time of a warm-up run (enough steps to pass every periodic check once)
+WARM_UP_S = 0.1
 
 
 class Status(str, Enum):
@@ -41,8 +54,16 @@ class Batch:
     runs: tuple[RunSpec, ...]
     metrics: tuple[MetricSpec, ...] = ()
     static_metrics: tuple[str, ...] = ()
-    mcap_dir: str | None = None            #: keep = "mcap": OUT/runs
+    record: bool = False                   #: keep = "mcap": send each run's recording back
     record_rate_hz: float | None = None
+
+
+@dataclass(frozen=True)
+class BatchResult:
+    """What a task returns: one row per run, and the recordings by run key (keep = "mcap")."""
+
+    rows: list[Row]
+    recordings: dict[str, bytes] = field(default_factory=dict)
 
 
 def _base_row(run: RunSpec) -> Row:
@@ -84,49 +105,99 @@ class _Sampler:
         self.rows.append(self._aircraft.copy())
 
 
-def run_dynamic(run: RunSpec, metrics: tuple[MetricSpec, ...], mcap_dir: str | None,
-                record_rate_hz: float | None) -> Row:
+def _scenario(job: DynamicRun, aircraft_dir: Path | None):
+    """The run's scenario, on the carried models (``aircraft_dir``) instead of the client's folder."""
     from jsbsim_wake.scenario import parse_scenario
+
+    doc = {k: x for k, x in job.scenario_doc.items() if k != "aircraft_dir"}
+    if aircraft_dir is not None:
+        doc["aircraft_dir"] = str(aircraft_dir)
+    # the recording keeps the scenario as the user wrote it (aircraft_dir included)
+    text = json.dumps(job.scenario_doc, indent=1, default=str)
+    return parse_scenario(doc, name=job.scenario_name, source_text=text)
+
+
+def _simulate(run: RunSpec, job: DynamicRun, aircraft_dir: Path | None, metrics: tuple[MetricSpec, ...],
+              out: Path | None, record_rate_hz: float | None, row: Row) -> None:
     from jsbsim_wake.sim.run import RunOptions, Runner
+
+    scenario = _scenario(job, aircraft_dir)
+    runner = Runner(scenario, RunOptions(duration_s=job.duration_s, wake=job.wake_coupling,
+                                         out_path=out, record_rate_hz=record_rate_hz))
+    sampler = _Sampler(runner)
+    summary = runner.run(progress=sampler)
+    samples = Samples(np.asarray(sampler.t), np.asarray(sampler.rows).reshape(
+                          len(sampler.t), *runner.sim.telemetry.aircraft.shape),
+                      tuple(runner.sim.telemetry.names),
+                      {n: tuple(s.phase_names) for n, s in runner.trailer_scripts.items()})
+    row.update({m.name: evaluate(m, samples) for m in metrics})
+    row["sim_time_s"] = summary.sim_time_s
+    if summary.ok:
+        row["status"] = Status.COMPLETED.value
+    elif summary.reason in ("interrupted",) or summary.reason.startswith("error:"):
+        row["error"] = summary.reason
+    else:
+        row["status"] = Status.DIVERGED.value
+        row["reason"] = summary.reason
+
+
+def run_dynamic(run: RunSpec, metrics: tuple[MetricSpec, ...], record: bool,
+                record_rate_hz: float | None) -> tuple[Row, bytes | None]:
+    """One dynamic run: its row, and its recording's bytes (``record``; also a partial one)."""
+    from jsbsim_wake.sweep.models import materialised
 
     row = _base_row(run)
     row.update({m.name: math.nan for m in metrics})
+    recording = None
     t0 = time.perf_counter()
-    try:
-        job: DynamicRun = run.payload
-        text = json.dumps(job.scenario_doc, indent=1, default=str)
-        scenario = parse_scenario(job.scenario_doc, name=job.scenario_name, source_text=text)
-        out = None
-        if mcap_dir is not None:
-            out = Path(mcap_dir) / f"{run.key}.mcap"
-            out.parent.mkdir(parents=True, exist_ok=True)
-            out.unlink(missing_ok=True)       # a rerun of a failed run overwrites its partial file
-        runner = Runner(scenario, RunOptions(duration_s=job.duration_s, wake=job.wake_coupling,
-                                             out_path=out, record_rate_hz=record_rate_hz))
-        sampler = _Sampler(runner)
-        summary = runner.run(progress=sampler)
-        samples = Samples(np.asarray(sampler.t), np.asarray(sampler.rows).reshape(
-                              len(sampler.t), *runner.sim.telemetry.aircraft.shape),
-                          tuple(runner.sim.telemetry.names),
-                          {n: tuple(s.phase_names) for n, s in runner.trailer_scripts.items()})
-        row.update({m.name: evaluate(m, samples) for m in metrics})
-        row["sim_time_s"] = summary.sim_time_s
-        row["mcap"] = "" if out is None else str(Path("runs") / out.name)
-        if summary.ok:
-            row["status"] = Status.COMPLETED.value
-        elif summary.reason in ("interrupted",) or summary.reason.startswith("error:"):
-            row["error"] = summary.reason
-        else:
-            row["status"] = Status.DIVERGED.value
-            row["reason"] = summary.reason
-    except Exception as exc:  # one failing run never stops the sweep
-        row["error"] = _error_text(exc)
+    with tempfile.TemporaryDirectory(prefix="jsbsim_wake_run_") as tmp:
+        out = Path(tmp) / f"{run.key}.mcap" if record else None
+        try:
+            job: DynamicRun = run.payload
+            if job.models is None:
+                _simulate(run, job, None, metrics, out, record_rate_hz, row)
+            else:
+                with materialised(job.models) as folder:
+                    _simulate(run, job, folder, metrics, out, record_rate_hz, row)
+        except Exception as exc:  # one failing run never stops the sweep
+            row["error"] = _error_text(exc)
+        if out is not None and out.is_file():
+            size = out.stat().st_size
+            if size > MAX_RECORDING_BYTES:
+                row["status"] = Status.FAILED.value
+                row["error"] = (f"recording of {size / 2**20:.0f} MiB is larger than the "
+                                f"{MAX_RECORDING_BYTES // 2**20} MiB a worker sends back "
+                                "(lower record_rate_hz or duration_s)")
+            else:
+                recording = out.read_bytes()
     row["wall_time_s"] = time.perf_counter() - t0
-    return row
+    return row, recording
 
 
-def execute(batch: Batch) -> list[Row]:
+def execute(batch: Batch) -> BatchResult:
     """Evaluate every run of ``batch`` (the function the workers are given)."""
     if batch.kind is SweepKind.STATIC:
-        return [run_static(r, batch.static_metrics) for r in batch.runs]
-    return [run_dynamic(r, batch.metrics, batch.mcap_dir, batch.record_rate_hz) for r in batch.runs]
+        return BatchResult([run_static(r, batch.static_metrics) for r in batch.runs])
+    result = BatchResult([])
+    for r in batch.runs:
+        row, recording = run_dynamic(r, batch.metrics, batch.record, batch.record_rate_hz)
+        result.rows.append(row)
+        if recording is not None:
+            result.recordings[r.key] = recording
+    return result
+
+
+def warm_up(batch: Batch) -> float:
+    """Run the first run of ``batch`` for :data:`WARM_UP_S` and discard it; returns the wall time (s).
+
+    Loads (or compiles) the numba kernels, imports JSBSim and reads the models
+    once in this process, so that the first real run is timed like the others.
+    """
+    t0 = time.perf_counter()
+    run = batch.runs[0]
+    if batch.kind is SweepKind.STATIC:
+        run_static(run, batch.static_metrics)
+    else:
+        short = replace(run, payload=replace(run.payload, duration_s=WARM_UP_S))
+        run_dynamic(short, batch.metrics, batch.record, batch.record_rate_hz)
+    return time.perf_counter() - t0
