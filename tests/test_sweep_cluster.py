@@ -438,3 +438,15 @@ def test_heat_map_grid_marks_failed_cells():
     assert failed.tolist() == [[False, True], [False, False]]
     assert diverged.tolist() == [[False, False], [True, False]]
     assert mean[0, 0] == 1.0 and math.isnan(mean[0, 1]) and math.isnan(mean[1, 0]) and mean[1, 1] == 4.0
+
+
+def test_worker_identity_and_what_counts_as_another_copy():
+    from jsbsim_wake.sweep.probe import identity, mismatch
+    mine = identity()
+    assert mine["version"] == jsbsim_wake.__version__ and len(mine["source"]) == 64
+    assert identity() == mine and mismatch(mine, dict(mine)) is None
+    assert "has jsbsim_wake 0.0.1, this client" in mismatch(mine, {**mine, "version": "0.0.1"})
+    assert "other source files" in mismatch(mine, {**mine, "source": "0" * 64})
+    assert "has JSBSim 1.0.0" in mismatch(mine, {**mine, "jsbsim": "1.0.0"})
+    assert mismatch(mine, {"error": "ModuleNotFoundError: No module named 'jsbsim_wake'"}) == \
+        "cannot import jsbsim_wake (ModuleNotFoundError: No module named 'jsbsim_wake')"

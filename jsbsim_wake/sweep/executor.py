@@ -195,6 +195,8 @@ def run_sweep(spec: SweepSpec, options: ExecOptions) -> SweepResult:
         raise InputError(f"--workers: must be >= 0, got {options.workers}")
     if options.limit is not None and options.limit < 1:
         raise InputError(f"--limit: must be >= 1, got {options.limit}")
+    if not options.worker_wait_s > 0:
+        raise InputError(f"--worker-wait: must be > 0 s, got {options.worker_wait_s}")
     out_dir = Path(options.out_dir)
     if out_dir.exists() and not out_dir.is_dir():
         raise InputError(f"--out: {str(out_dir)!r} exists and is not a directory")
