@@ -297,7 +297,7 @@ def test_a_worker_without_the_package_is_one_line_and_exit_2(own_uav, tmp_path):
                                 "No module named 'jsbsim_wake'")
         assert "bare-worker" in line or "tcp://127.0.0.1" in line
         assert c.procs[-1].poll() is None          # the worker is alive, not crashed by a task
-        assert not (tmp_path / "out" / "results.parquet").exists()
+        assert not (tmp_path / "out").exists()          # nothing half-written
     finally:
         c.stop()
 

@@ -8,8 +8,10 @@
 
 Modules: :mod:`.params` (what can vary), :mod:`.metrics` (what is measured
 per dynamic run), :mod:`.static` (coupling-core-only points of the paper's
-tunnel), :mod:`.tasks` (the worker side), :mod:`.table` (journal, tables),
-:mod:`.plot` (heat maps).
+tunnel), :mod:`.models` (the model folders that travel with the tasks),
+:mod:`.tasks` (the worker side), :mod:`.cluster` and :mod:`.probe` (checks
+of the scheduler and the workers before anything is sent), :mod:`.table`
+(journal, tables), :mod:`.plot` (heat maps).
 """
 
 from jsbsim_wake.sweep.executor import ExecOptions, SweepResult, run_sweep

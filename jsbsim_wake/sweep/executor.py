@@ -23,6 +23,7 @@ import sys
 import time
 from collections import Counter
 from collections.abc import Iterator
+from contextlib import contextmanager
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
@@ -138,9 +139,10 @@ def _run_serial(batches: list[Batch], sink: _Sink) -> None:
         sink(execute(batch))
 
 
-def _run_dask(batches: list[Batch], sink: _Sink, options: ExecOptions) -> int:
-    """Run ``batches`` on Dask; returns the number of workers."""
-    from dask.distributed import Client, LocalCluster, as_completed
+@contextmanager
+def _dask_client(options: ExecOptions, first: Batch) -> Iterator[tuple[Any, int]]:
+    """(client, number of workers) of a checked and warmed-up cluster; closed on exit."""
+    from dask.distributed import Client, LocalCluster
 
     from jsbsim_wake.sweep.cluster import check_workers, connect, warm_workers
 
@@ -156,23 +158,37 @@ def _run_dask(batches: list[Batch], sink: _Sink, options: ExecOptions) -> int:
         where = "local cluster"
     try:
         n_workers = check_workers(client, where, options.worker_wait_s)
-        warm_workers(client, batches[0])
-        futures = client.map(execute, batches, pure=False)
-        origin = {f.key: b for f, b in zip(futures, batches)}
-        for future in as_completed(futures):
-            if future.status == "finished":
-                result = future.result()
-            else:   # the task itself died (e.g. it killed its workers again and again)
-                exc = future.exception()
-                result = BatchResult(_failed_rows(origin[future.key],
-                                                  f"{type(exc).__name__}: {exc}".replace("\n", " ")))
-            sink(result)
-            future.release()
+        warm_workers(client, first)
+        yield client, n_workers
     finally:
         client.close()
         if cluster is not None:
             cluster.close()
-    return n_workers
+
+
+def _run_dask(client, batches: list[Batch], sink: _Sink) -> None:
+    from dask.distributed import as_completed
+
+    futures = client.map(execute, batches, pure=False)
+    origin = {f.key: b for f, b in zip(futures, batches)}
+    for future in as_completed(futures):
+        if future.status == "finished":
+            result = future.result()
+        else:   # the task itself died (e.g. it killed its workers again and again)
+            exc = future.exception()
+            result = BatchResult(_failed_rows(origin[future.key],
+                                              f"{type(exc).__name__}: {exc}".replace("\n", " ")))
+        sink(result)
+        future.release()
+
+
+def _prepare_out(spec: SweepSpec, out_dir: Path) -> None:
+    try:
+        out_dir.mkdir(parents=True, exist_ok=True)
+    except OSError as exc:
+        raise InputError(f"--out: cannot create {str(out_dir)!r}: {exc.strerror or exc}") from None
+    if spec.source_text:
+        (out_dir / SOURCE_COPY_NAME).write_text(spec.source_text)
 
 
 def table_columns(spec: SweepSpec, runs: list[RunSpec], rows: dict[str, Row]) -> dict[str, list[Any]]:
@@ -204,12 +220,6 @@ def run_sweep(spec: SweepSpec, options: ExecOptions) -> SweepResult:
         from jsbsim_wake.sweep.plot import require_pyplot
         require_pyplot()
     runs = list(spec.runs[:options.limit] if options.limit else spec.runs)
-    try:
-        out_dir.mkdir(parents=True, exist_ok=True)
-    except OSError as exc:
-        raise InputError(f"--out: cannot create {str(out_dir)!r}: {exc.strerror or exc}") from None
-    if spec.source_text:
-        (out_dir / SOURCE_COPY_NAME).write_text(spec.source_text)
     wall0 = time.perf_counter()
     journal = Journal(out_dir)
     finished = journal.finished_keys()
@@ -217,13 +227,19 @@ def run_sweep(spec: SweepSpec, options: ExecOptions) -> SweepResult:
     todo = list({r.key: r for r in reversed(runs) if r.key not in finished}.values())[::-1]
     batches = list(_batches(spec, todo))
     n_workers = 0
+    # the output folder is made only once the cluster is known to work: a bad address or
+    # cluster leaves nothing behind
     with _progress_bar(len(todo), options.progress, spec.name) as bar:
         sink = _Sink(journal, out_dir, bar)
-        if batches:
-            if options.workers == 0 and options.scheduler is None:
-                _run_serial(batches, sink)
-            else:
-                n_workers = _run_dask(batches, sink, options)
+        if not batches:
+            _prepare_out(spec, out_dir)
+        elif options.workers == 0 and options.scheduler is None:
+            _prepare_out(spec, out_dir)
+            _run_serial(batches, sink)
+        else:
+            with _dask_client(options, batches[0]) as (client, n_workers):
+                _prepare_out(spec, out_dir)
+                _run_dask(client, batches, sink)
     columns = table_columns(spec, runs, journal.read())
     files = write_tables(columns, out_dir)
     if spec.plots:
