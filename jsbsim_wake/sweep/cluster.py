@@ -92,9 +92,11 @@ def check_scheduler(address: str) -> str:
         raise InputError(f"--scheduler {address}: the connection failed during Dask's handshake "
                          f"({type(exc).__name__}: {exc})".replace("\n", " ")) from None
     except Exception as exc:  # noqa: BLE001 - whatever another protocol's bytes make of Dask's reader
-        text = str(exc).replace("\n", " ")[:120]
+        # e.g. "HTTP/1.1 400" read as the length of a Dask frame: an allocation of exbibytes
+        text = ("its reply does not start with a Dask frame header" if isinstance(exc, MemoryError)
+                else f"{type(exc).__name__}: {str(exc).replace(chr(10), ' ')[:120]}")
         raise InputError(f"--scheduler {address}: answered in another protocol, not Dask's "
-                         f"({type(exc).__name__}: {text})") from None
+                         f"({text})") from None
     kind = reply.get("type") if isinstance(reply, dict) else None
     if kind != "Scheduler":
         what = f"a Dask {kind}" if isinstance(kind, str) else f"something else ({str(reply)[:60]!r})"
