@@ -1,0 +1,147 @@
+"""Set-up of the compiled autopilot's arrays (Python, once per run).
+
+:func:`pack_gains` and :func:`pack_trim` turn the frozen gain and trim values
+into the rows the kernel (:mod:`~.kernel`) reads; :func:`new_state` makes the
+state it keeps.  Layouts: :mod:`~.layout`.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Sequence
+
+import numpy as np
+
+from jsbsim_wake.control.gains import LeaderGains, PidGains, TrailerGains
+from jsbsim_wake.control.layout import CMD, G, PID_LOOPS, S, TR, LateralMode, PidTerm, RoleCode
+from jsbsim_wake.control.signals import LeaderCommand, TrimPoint
+from jsbsim_wake.errors import InputError
+
+
+def narrowed(g: PidGains, lo: float, hi: float) -> PidGains:
+    """The same gains with the output range narrowed to ``[lo, hi]``.
+
+    The loops add their output to a trim value: narrowing to what is left of
+    the surface's or throttle's range lets the anti-windup see the true
+    saturation.
+    """
+    return PidGains(kp=g.kp, ki=g.ki, kd=g.kd, i_limit=g.i_limit,
+                    out_min=max(g.out_min, lo), out_max=min(g.out_max, hi))
+
+
+def _loops(gains: LeaderGains | TrailerGains, trim: TrimPoint) -> dict[str, PidGains]:
+    """Every PID loop of one aircraft as its kernel sees it, by ``PID_LOOPS`` name."""
+    att, thr = gains.attitude, gains.throttle
+    loops = {
+        "roll": narrowed(att.roll, -1.0 - trim.aileron, 1.0 - trim.aileron),
+        # the pitch PID's output is nose-up, i.e. minus the elevator delta
+        "pitch": narrowed(att.pitch, trim.elevator - 1.0, trim.elevator + 1.0),
+        # sideslip hold: the output is minus the rudder delta (nose right for
+        # beta > 0); the integral trims out steady yawing moments
+        "sideslip": PidGains(kp=att.sideslip_k, ki=att.sideslip_ki, i_limit=att.sideslip_i_limit,
+                             out_min=trim.rudder - 1.0, out_max=trim.rudder + 1.0),
+    }
+    if isinstance(gains, LeaderGains):
+        loops["speed"] = narrowed(gains.speed, thr.min - trim.throttle, thr.max - trim.throttle)
+        loops["altitude"] = gains.altitude
+        loops["heading"] = gains.heading
+    else:
+        loops["vertical"] = gains.vertical
+        loops["lateral"] = gains.lateral
+        loops["longitudinal"] = narrowed(gains.longitudinal, thr.min - trim.throttle,
+                                         thr.max - trim.throttle)
+    return loops
+
+
+def role_of(gains: LeaderGains | TrailerGains) -> RoleCode:
+    """The role whose control laws use these gains."""
+    if isinstance(gains, LeaderGains):
+        return RoleCode.LEADER
+    if isinstance(gains, TrailerGains):
+        return RoleCode.TRAILER
+    raise TypeError(f"gains: expected LeaderGains or TrailerGains, got {type(gains).__name__}")
+
+
+def pack_gains(gains: Sequence[LeaderGains | TrailerGains],
+               trims: Sequence[TrimPoint]) -> np.ndarray:
+    """Gains of every aircraft, shape (n, len(G)), in the telemetry's order.
+
+    ``gains[i]`` is the role's section of the aircraft's file
+    (``AircraftGains.leader`` or ``.trailer``); the role comes from its type
+    (:func:`role_of`).  PID output limits are stored narrowed to the range
+    left around ``trims[i]``, exactly as the loops see them.  The columns of
+    the other role's loops are NaN.
+    """
+    if len(gains) != len(trims):
+        raise InputError(f"pack_gains: {len(gains)} gain sets for {len(trims)} trim points")
+    out = np.full((len(gains), len(G)), np.nan)
+    for i, (g, trim) in enumerate(zip(gains, trims)):
+        role_of(g)
+        for loop, pid in _loops(g, trim).items():
+            kp = PID_LOOPS[loop]
+            for term, value in ((PidTerm.KP, pid.kp), (PidTerm.KI, pid.ki), (PidTerm.KD, pid.kd),
+                                (PidTerm.I_LIMIT, pid.i_limit), (PidTerm.OUT_MIN, pid.out_min),
+                                (PidTerm.OUT_MAX, pid.out_max)):
+                out[i, kp + term] = value
+        att, thr = g.attitude, g.throttle
+        row = out[i]
+        row[G.BANK_LIMIT_RAD] = att.bank_limit_rad
+        row[G.PITCH_LIMIT_RAD] = att.pitch_limit_rad
+        row[G.YAW_RATE_K] = att.yaw_rate_k
+        row[G.ROLL_RATE_FF] = att.roll_rate_ff
+        row[G.LOAD_FACTOR_ELEVATOR] = att.load_factor_elevator
+        row[G.TURN_RUDDER] = att.turn_rudder
+        row[G.THROTTLE_MIN] = thr.min
+        row[G.THROTTLE_MAX] = thr.max
+        row[G.THROTTLE_LOAD_FACTOR] = thr.load_factor
+    return out
+
+
+def pack_roles(gains: Sequence[LeaderGains | TrailerGains]) -> np.ndarray:
+    """``role_code`` for :func:`~.kernel.autopilot_step`, shape (n,), int64."""
+    return np.array([role_of(g) for g in gains], dtype=np.int64)
+
+
+def pack_trim(trims: Sequence[TrimPoint]) -> np.ndarray:
+    """Trim points of every aircraft, shape (n, len(TR))."""
+    out = np.empty((len(trims), len(TR)))
+    for i, t in enumerate(trims):
+        for col in TR:
+            out[i, col] = getattr(t, col.name.lower())
+    return out
+
+
+def new_state(n_aircraft: int) -> np.ndarray:
+    """Controller state of ``n_aircraft`` autopilots, as after a reset, (n, len(S))."""
+    from jsbsim_wake.control.kernel import reset_state
+    state = np.empty((n_aircraft, len(S)))
+    reset_state(state)
+    return state
+
+
+def pack_leader_command(cmd: LeaderCommand, out: np.ndarray) -> None:
+    """Write a :class:`LeaderCommand` into one ``commands`` row (shape (len(CMD),)).
+
+    The columns of the lateral modes not in force are NaN.
+    """
+    out[CMD.AIRSPEED_MPS] = cmd.airspeed_mps
+    out[CMD.ALTITUDE_M] = cmd.altitude_m
+    out[CMD.HEADING_RAD] = out[CMD.TURN_RATE_RAD_S] = out[CMD.BANK_RAD] = math.nan
+    if cmd.heading_rad is not None:
+        out[CMD.LATERAL_MODE] = LateralMode.HEADING
+        out[CMD.HEADING_RAD] = cmd.heading_rad
+    elif cmd.turn_rate_rad_s is not None:
+        out[CMD.LATERAL_MODE] = LateralMode.TURN_RATE
+        out[CMD.TURN_RATE_RAD_S] = cmd.turn_rate_rad_s
+    else:
+        out[CMD.LATERAL_MODE] = LateralMode.BANK
+        out[CMD.BANK_RAD] = cmd.bank_rad
+
+
+def new_commands(n_aircraft: int) -> np.ndarray:
+    """A ``commands`` array, (n, len(CMD)), all NaN until a script fills it."""
+    return np.full((n_aircraft, len(CMD)), np.nan)
+
+
+__all__ = ["narrowed", "new_commands", "new_state", "pack_gains", "pack_leader_command",
+           "pack_roles", "pack_trim", "role_of"]
