@@ -11,7 +11,7 @@ Each case is a real ``Runner`` run (wake on, no recording) whose controllers
 are the Python autopilots.  At every step the same telemetry rows go to the
 compiled :func:`~jsbsim_wake.control.kernel.autopilot_step` (state carried
 along in lockstep), and the script commands and phases of
-:class:`~jsbsim_wake.sim.script_tables.ScriptTables` are compared with the
+:class:`~jsbsim_wake.sim.script.ScriptTables` are compared with the
 Python scripts'.  The controls must agree to ``TOLERANCE``, the commands and
 phases exactly, and at the start of each saved window the kernel's state
 must equal the Python controllers' internals.
@@ -53,7 +53,7 @@ from jsbsim_wake.control.layout import CMD, CTL, PID_LOOPS, S, TR, LateralMode, 
 from jsbsim_wake.control.pack import new_commands, new_state, pack_gains, pack_leader_command, pack_roles, pack_trim
 from jsbsim_wake.scenario import Role, Scenario, bundled_scenarios, parse_scenario
 from jsbsim_wake.sim.run import Runner, RunOptions
-from jsbsim_wake.sim.script_tables import ScriptTables
+from jsbsim_wake.sim.script import ScriptTables
 from jsbsim_wake.sim.telemetry import AC
 
 TOLERANCE = 1e-12

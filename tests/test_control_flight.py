@@ -16,7 +16,11 @@ from dataclasses import dataclass
 import numpy as np
 import pytest
 
-from jsbsim_wake.control import LeaderAutopilot, LeaderCommand, StationKeeper, load_gains
+from jsbsim_wake.control import LeaderCommand, load_gains
+from jsbsim_wake.control.kernel import autopilot_step
+from jsbsim_wake.control.layout import CMD, CTL
+from jsbsim_wake.control.pack import (new_commands, new_state, pack_gains, pack_leader_command,
+                                      pack_roles, pack_trim)
 from jsbsim_wake.control.signals import Controls, TrimPoint
 from jsbsim_wake.control.trim import capture_trim
 from jsbsim_wake.jsbsim_io.loader import load_model
@@ -100,6 +104,30 @@ class Flying:
             put(ctl.throttle)
 
 
+class Autopilots:
+    """The compiled autopilots of a leader (row 0) and its trailer (row 1)."""
+
+    def __init__(self, pair: Pair, lead: Flying, trail: Flying) -> None:
+        sets = [load_gains(pair.leader_model).leader, load_gains(pair.trailer_model).trailer]
+        trims = [lead.trim, trail.trim]
+        self.roles, self.gains, self.trim = pack_roles(sets), pack_gains(sets, trims), pack_trim(trims)
+        self.leader_index = np.array([-1, 0], dtype=np.int64)
+        self.state, self.commands = new_state(2), new_commands(2)
+        self.controls = np.zeros((2, len(CTL)))
+        self.rows = np.full((2, len(AC)), np.nan)
+
+    def update(self, lead: Flying, trail: Flying, lcmd: LeaderCommand, cmd: np.ndarray,
+               rate: np.ndarray) -> tuple[Controls, Controls]:
+        self.rows[0], self.rows[1] = lead.row, trail.row
+        pack_leader_command(lcmd, self.commands[0])
+        self.commands[1, CMD.X_M:CMD.Z_M + 1] = cmd
+        self.commands[1, CMD.X_RATE_MPS:CMD.Z_RATE_MPS + 1] = rate
+        autopilot_step(self.rows, self.leader_index, self.roles, self.gains, self.trim, self.state,
+                       self.commands, DT_S, self.controls)
+        c = self.controls
+        return (Controls(*(float(c[0, k]) for k in CTL)), Controls(*(float(c[1, k]) for k in CTL)))
+
+
 def relative_position_m(trailer: Flying, leader: Flying) -> np.ndarray:
     """Trailer relative to leader, leader heading frame (x behind, y right, z down), m."""
     lr = leader.row
@@ -145,8 +173,7 @@ def fly(pair: Pair, duration_s: float, start_offset_m=(0.5, -0.6, 0.5),
     lead = Flying(pair.leader_model, pair.leader_engines, pair.alt_m, pair.v_mps, psi0_rad)
     trail = Flying(pair.trailer_model, pair.trailer_engines, pair.alt_m - off[2], pair.v_mps,
                    psi0_rad, dn, de)
-    lead_ap = LeaderAutopilot(load_gains(pair.leader_model).leader, lead.trim)
-    keeper = StationKeeper(load_gains(pair.trailer_model).trailer, trail.trim)
+    autopilots = Autopilots(pair, lead, trail)
     lead.read(np.zeros(3), np.eye(3))
     origin = lead.ecef_m.copy()
     r_ned = ned_from_ecef(ORIGIN_LAT_RAD, ORIGIN_LON_RAD)
@@ -163,8 +190,9 @@ def fly(pair: Pair, duration_s: float, start_offset_m=(0.5, -0.6, 0.5),
         t = lead.row[AC.T_S]
         cmd, rate = (st, rate) if command is None else command(t)
         lcmd = hold if leader_command is None else leader_command(t)
-        lead.apply(lead_ap.update(lead.row, lcmd, DT_S))
-        trail.apply(keeper.update(trail.row, lead.row, cmd, rate, DT_S))
+        lead_ctl, trail_ctl = autopilots.update(lead, trail, lcmd, cmd, rate)
+        lead.apply(lead_ctl)
+        trail.apply(trail_ctl)
         out.t_s[k] = t
         out.rel_m[k] = trail.row[AC.REL_X_M:AC.REL_Z_M + 1]
         out.cmd_m[k] = cmd

@@ -8,8 +8,8 @@ median over repeats is reported:
   (every receiver from every generator), write the gusts and wake rates,
   record the step to MCAP at full rate, then ``run()`` every FDM.
 
-The autopilots are not part of either loop (they are the same Python in both
-and would only blur the ratio); their cost is reported apart.
+The autopilots are not part of either loop (they are the same compiled call in
+both and would only blur the ratio); their cost is reported apart.
 
 The interleaved loops hide the writer process, which works on another core
 (or, on a busy machine, on this one).  So whole scripted runs of the same
@@ -152,27 +152,29 @@ def _coupling_us_per_pair(sim, loops: int = 3000) -> float:
 
 
 def _autopilot_us(runner, loops: int = 2000) -> float:
-    from jsbsim_wake.control import LeaderAutopilot, StationKeeper
+    """Script commands and the compiled autopilots of every aircraft, one step, us (Python calls)."""
+    from jsbsim_wake.control.kernel import autopilot_step
+    from jsbsim_wake.control.layout import CTL
+    from jsbsim_wake.control.pack import new_commands, new_state, pack_gains, pack_roles, pack_trim
     from jsbsim_wake.control.trim import capture_trim
     from jsbsim_wake.scenario import Role
-    sim, sc = runner.sim, runner.scenario
+    sim, sc, tables = runner.sim, runner.scenario, runner.scripts
     rows = sim.telemetry.aircraft
-    calls = []
-    for i, a in enumerate(sc.aircraft):
-        trim = capture_trim(sim.vehicles[i].fdm)
-        g = runner.gains[a.name]
-        if a.role is Role.LEADER:
-            ctl = LeaderAutopilot(g.leader, trim)
-            cmd, _ = runner.leader_script.command(0.0)
-            calls.append(lambda ctl=ctl, i=i, cmd=cmd: ctl.update(rows[i], cmd, sc.dt_s))
-        else:
-            ctl = StationKeeper(g.trailer, trim)
-            script = runner.trailer_scripts[a.name]
-            L = sc.index(a.leader)
-            off, rate, _ = script.command(0.0)
-            calls.append(lambda ctl=ctl, i=i, L=L, off=off, rate=rate: ctl.update(rows[i], rows[L], off, rate, sc.dt_s))
+    n = len(sc.aircraft)
+    trims = [capture_trim(v.fdm) for v in sim.vehicles]
+    gain_sets = [runner.gains[a.name].leader if a.role is Role.LEADER else runner.gains[a.name].trailer
+                 for a in sc.aircraft]
+    roles, gains, trim = pack_roles(gain_sets), pack_gains(gain_sets, trims), pack_trim(trims)
+    leader_index = np.array(sim.telemetry.leader_index, dtype=np.int64)
+    state, commands = new_state(n), new_commands(n)
+    controls, phases = np.zeros((n, len(CTL))), np.zeros(n, np.int64)
+
+    def step() -> None:
+        tables.evaluate(0.0, commands, phases)
+        autopilot_step(rows, leader_index, roles, gains, trim, state, commands, sc.dt_s, controls)
+
+    step()   # compile outside the timing
     t0 = time.perf_counter()
     for _ in range(loops):
-        for c in calls:
-            c()
+        step()
     return (time.perf_counter() - t0) / loops * 1e6

@@ -131,7 +131,7 @@ class GainFile:
 
 @dataclass(frozen=True)
 class LeaderGains:
-    """Everything :class:`~.leader.LeaderAutopilot` needs."""
+    """Everything a leader's autopilot needs (:func:`~.kernel.leader_step`)."""
 
     attitude: AttitudeGains
     throttle: ThrottleLimits
@@ -142,7 +142,7 @@ class LeaderGains:
 
 @dataclass(frozen=True)
 class TrailerGains:
-    """Everything :class:`~.station_keeping.StationKeeper` needs."""
+    """Everything a station keeper needs (:func:`~.kernel.trailer_step`)."""
 
     attitude: AttitudeGains
     throttle: ThrottleLimits

@@ -13,6 +13,7 @@ from collections.abc import Sequence
 import numpy as np
 
 from jsbsim_wake.control.gains import LeaderGains, PidGains, TrailerGains
+from jsbsim_wake.control.kernel import reset_state
 from jsbsim_wake.control.layout import CMD, G, PID_LOOPS, S, TR, LateralMode, PidTerm, RoleCode
 from jsbsim_wake.control.signals import LeaderCommand, TrimPoint
 from jsbsim_wake.errors import InputError
@@ -113,7 +114,6 @@ def pack_trim(trims: Sequence[TrimPoint]) -> np.ndarray:
 
 def new_state(n_aircraft: int) -> np.ndarray:
     """Controller state of ``n_aircraft`` autopilots, as after a reset, (n, len(S))."""
-    from jsbsim_wake.control.kernel import reset_state
     state = np.empty((n_aircraft, len(S)))
     reset_state(state)
     return state

@@ -19,7 +19,10 @@ from pathlib import Path
 import numpy as np
 from numba import njit
 
-from jsbsim_wake.control import LeaderAutopilot, StationKeeper, load_gains
+from jsbsim_wake.control import load_gains
+from jsbsim_wake.control.kernel import autopilot_step
+from jsbsim_wake.control.layout import CMD, CTL, RoleCode
+from jsbsim_wake.control.pack import new_commands, new_state, pack_gains, pack_roles, pack_trim
 from jsbsim_wake.control.trim import capture_trim
 from jsbsim_wake.errors import InputError, RunFault, WakeError
 from jsbsim_wake.jsbsim_io.loader import find_model
@@ -27,7 +30,7 @@ from jsbsim_wake.jsbsim_io.properties import P
 from jsbsim_wake.record.metadata import LogLevel
 from jsbsim_wake.scenario import Role, Scenario, Turbulence
 from jsbsim_wake.sim.engine import AircraftSetup, CoSimulation
-from jsbsim_wake.sim.script import LeaderScript, TrailerScript
+from jsbsim_wake.sim.script import ScriptTables, TrailerScript, script_commands
 from jsbsim_wake.sim.telemetry import AC
 
 #: Checks other than NaN run at this fraction of the steps (NaN: every step).
@@ -149,15 +152,18 @@ class Runner:
         spans = {a.name: a.geometry.get("span_m", P.SPAN_FT.to_si(v.fdm[P.SPAN_FT.name]))
                  for a, v in zip(sc.aircraft, self.sim.vehicles)}
         positions: dict[str, np.ndarray] = {lead.name: np.array([0.0, 0.0, sc.origin_alt_m - alt0])}
-        self.trailer_scripts: dict[str, TrailerScript] = {}
+        self.scripts = ScriptTables.build(
+            sc.aircraft, {a.name: spans[a.leader] for a in sc.aircraft if a.role is Role.TRAILER},
+            lead.airspeed_mps, alt0)
+        self.trailer_scripts: dict[str, TrailerScript] = {
+            a.name: TrailerScript(self.scripts, i) for i, a in enumerate(sc.aircraft)
+            if a.role is Role.TRAILER}
 
         def place(name: str) -> np.ndarray:
             if name in positions:
                 return positions[name]
             cfg = by_name[name]
-            script = TrailerScript.build(cfg, spans[cfg.leader])
-            self.trailer_scripts[name] = script
-            off = script.offsets_m[0]
+            off = self.trailer_scripts[name].offsets_m[0]
             base = place(cfg.leader)
             c, s = math.cos(heading), math.sin(heading)
             positions[name] = base + np.array([-c * off[0] - s * off[1], -s * off[0] + c * off[1], off[2]])
@@ -167,7 +173,6 @@ class Runner:
             place(a.name)
         self.sim.setups = tuple(replace(st, position_ned_m=tuple(positions[st.name]))  # type: ignore[arg-type]
                                 for st in self.sim.setups)
-        self.leader_script = LeaderScript.build(lead, lead.airspeed_mps, alt0)
         self.lead_index = sc.index(lead.name)
         self.spans_m = spans
 
@@ -212,18 +217,27 @@ class Runner:
         except RunFault as exc:
             self._open_outputs_safely()
             return self._stop(f"trim failed: {exc.reason}", False, wall0, stats)
+        # the built-in autopilots of every aircraft: one compiled call per step
+        gain_sets = [self.gains[a.name].leader if a.role is Role.LEADER else self.gains[a.name].trailer
+                     for a in sc.aircraft]
+        trim_points = [trims[a.name] for a in sc.aircraft]
+        n_aircraft = len(gain_sets)
+        role_code = pack_roles(gain_sets)
+        ap_gains, ap_trim = pack_gains(gain_sets, trim_points), pack_trim(trim_points)
+        ap_state, commands = new_state(n_aircraft), new_commands(n_aircraft)
+        controls = np.zeros((n_aircraft, len(CTL)))
+        phase_now = np.zeros(n_aircraft, np.int64)
+        leader_index = np.array(tel.leader_index, dtype=np.int64)
+        tables = self.scripts
+        is_trailer = [int(r) == RoleCode.TRAILER for r in role_code]
+        # compile (or load) the kernels now, on scratch state: not in the paced loop
+        tables.evaluate(0.0, commands, phase_now)
+        autopilot_step(tel.aircraft, leader_index, role_code, ap_gains, ap_trim, ap_state.copy(),
+                       commands, sc.dt_s, controls)
         self._open_outputs()
         if sc.atmosphere.turbulence is not Turbulence.NONE:
             sim.set_turbulence(sc.atmosphere.turbulence.jsbsim_code, sc.atmosphere.turbulence_severity,
                                sc.atmosphere.turbulence_wind_20ft_mps, sc.atmosphere.seed)
-        controllers = []
-        for i, a in enumerate(sc.aircraft):
-            g = self.gains[a.name]
-            if a.role is Role.LEADER:
-                controllers.append(("leader", LeaderAutopilot(g.leader, trims[a.name]), None))
-            else:
-                controllers.append(("trailer", StationKeeper(g.trailer, trims[a.name]),
-                                    (sc.index(a.leader), self.trailer_scripts[a.name])))
         pacer = None
         if opts.speed is not None:
             from jsbsim_wake.mavlink import Pacer
@@ -232,7 +246,7 @@ class Runner:
         n_steps = int(round(self.duration_s / dt))
         init_speed = np.array([t.airspeed_mps for t in trims.values()])
         limits = sc.limits
-        phases = [-1] * len(controllers)
+        phases = [-1] * n_aircraft
         rows = tel.aircraft
         wall0 = time.perf_counter()       # the real-time factor is that of the stepping loop
         try:
@@ -240,27 +254,29 @@ class Runner:
                 t = step * dt
                 sim.read_states()
                 sim.couple()
-                for i, (kind, ctl, extra) in enumerate(controllers):
+                script_commands(t, tables.role_code, tables.start_m, tables.moves, tables.n_moves,
+                                tables.phase_starts_s, tables.n_phases, tables.leader_starts_s,
+                                tables.leader_commands, tables.n_leader, commands, phase_now)
+                autopilot_step(rows, leader_index, role_code, ap_gains, ap_trim, ap_state, commands,
+                               dt, controls)
+                for i in range(n_aircraft):
                     row = rows[i]
-                    if kind == "leader":
-                        cmd, phase = self.leader_script.command(t)
-                        c = ctl.update(row, cmd, dt)
-                    else:
-                        L, script = extra
-                        off, rate, phase = script.command(t)
-                        row[AC.CMD_X_M] = off[0]
-                        row[AC.CMD_Y_M] = off[1]
-                        row[AC.CMD_Z_M] = off[2]
-                        c = ctl.update(row, rows[L], off, rate, dt)
-                    row[AC.PHASE] = phase if kind == "trailer" else -1
+                    phase = int(phase_now[i])
+                    if is_trailer[i]:
+                        row[AC.CMD_X_M] = commands[i, CMD.X_M]
+                        row[AC.CMD_Y_M] = commands[i, CMD.Y_M]
+                        row[AC.CMD_Z_M] = commands[i, CMD.Z_M]
+                    row[AC.PHASE] = phase if is_trailer[i] else -1
                     if phase != phases[i]:
                         phases[i] = phase
                         if self._recorder is not None and step > 0:
-                            names = (self.trailer_scripts[sim.vehicles[i].name].phase_names
-                                     if kind == "trailer" else self.leader_script.phase_names)
+                            names = (tables.trailer_phase_names[i] if is_trailer[i]
+                                     else tables.leader_phase_names[i])
                             self._recorder.event(t, LogLevel.INFO,
                                                  f"{sim.vehicles[i].name}: phase {names[phase]!r}")
-                    sim.vehicles[i].write_controls(c.aileron, c.elevator, c.rudder, c.throttle)
+                    c = controls[i]
+                    sim.vehicles[i].write_controls(float(c[CTL.AILERON]), float(c[CTL.ELEVATOR]),
+                                                   float(c[CTL.RUDDER]), float(c[CTL.THROTTLE]))
                 if self._recorder is not None:
                     self._recorder.record(tel)
                 if self._stream is not None:

@@ -1,79 +1,53 @@
 """The scripted commands of a run: trailer offsets with ramps, leader manoeuvres.
 
-Trailer offsets: at each phase's ``at_s`` the command starts from where it is
-and moves to ``to`` over ``ramp_s``, then holds.  The move follows a smooth
-step, ``p = p0 + (p1 - p0) (3 u^2 - 2 u^3)`` with ``u = (t - t0)/ramp_s``, so
-the commanded velocity (the station keeper's feed-forward) starts and ends at
-zero instead of jumping; its peak is 1.5 times the mean speed of the move.
-A phase with ``ramp_s = 0`` steps.
+Built once from the scenario as compiled tables, one row per aircraft
+(:meth:`ScriptTables.build`); at each step :func:`script_commands` fills the
+autopilots' ``commands`` array (:class:`~jsbsim_wake.control.layout.CMD`)
+and each aircraft's phase index for a time ``t_s``, from Python or from
+another ``@njit`` function.
+
+Trailers: a table of moves per aircraft (:class:`MOVE`).  At each phase's
+``at_s`` the command starts from where it is (``P0``) and moves to ``to``
+(``P1``) over ``ramp_s``, then holds.  The move follows a smooth step,
+``p = p0 + (p1 - p0) (3 u^2 - 2 u^3)`` with ``u = (t - t0) / ramp_s``, so the
+commanded velocity ``(p1 - p0) 6 u (1 - u) / ramp_s`` (the station keeper's
+feed-forward) starts and ends at zero instead of jumping; its peak is 1.5
+times the mean speed of the move.  A phase with ``ramp_s = 0`` steps.  The
+table has spare rows: :meth:`ScriptTables.append_move` adds a move at run
+time (a ground station moving a trailer live), starting from the command at
+that moment, exactly as the scenario's own phases are added (they go through
+the same method).
+
+Leaders: a table of commands (``CMD``'s leader columns, from
+:class:`LeaderScript`) and their start times; the one in force is the last
+that has started.
+
+Phase index: the number of phases started by ``t_s`` minus one, where the
+phase list is ``start`` (at 0 s) followed by the scripted phases (leaders:
+their script's; trailers: one per move).  The names are in
+``trailer_phase_names`` / ``leader_phase_names``.
 """
 
 from __future__ import annotations
 
-import bisect
+import math
+from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
+from enum import IntEnum
 
 import numpy as np
+from numba import njit
 
+from jsbsim_wake.control.layout import CMD, RoleCode
+from jsbsim_wake.control.pack import new_commands, pack_leader_command
 from jsbsim_wake.control.signals import LeaderCommand
-from jsbsim_wake.scenario import AircraftConfig, LeaderPhase, OffsetUnit
-
-
-@dataclass(frozen=True)
-class _Move:
-    t0_s: float
-    duration_s: float
-    p0_m: np.ndarray
-    p1_m: np.ndarray
-
-
-@dataclass
-class TrailerScript:
-    """Commanded offset (x behind, y right, z down; m) of one trailer against time."""
-
-    start_m: np.ndarray
-    moves: list[_Move]
-    move_starts_s: list[float]
-    phase_starts_s: list[float]
-    phase_names: list[str]
-
-    @classmethod
-    def build(cls, cfg: AircraftConfig, leader_span_m: float) -> TrailerScript:
-        scale = leader_span_m if cfg.unit is OffsetUnit.SPAN else 1.0
-        start = np.asarray(cfg.start, float) * scale
-        script = cls(start, [], [], [0.0], ["start"])
-        for ph in cfg.trailer_script:
-            # a phase that starts during a move takes over from where the command is
-            here, _, _ = script.command(ph.at_s)
-            script.moves.append(_Move(ph.at_s, ph.ramp_s, here.copy(), np.asarray(ph.to, float) * scale))
-            script.move_starts_s.append(ph.at_s)
-            script.phase_starts_s.append(ph.at_s)
-            script.phase_names.append(ph.name)
-        return script
-
-    @property
-    def offsets_m(self) -> np.ndarray:
-        """The start and the end point of every move, (n + 1, 3)."""
-        return np.array([self.start_m] + [m.p1_m for m in self.moves])
-
-    def command(self, t_s: float) -> tuple[np.ndarray, np.ndarray, int]:
-        """(offset m, rate m/s, phase index) at time t."""
-        phase = bisect.bisect_right(self.phase_starts_s, t_s) - 1
-        k = bisect.bisect_right(self.move_starts_s, t_s) - 1
-        if k < 0:
-            return self.start_m, np.zeros(3), phase
-        m = self.moves[k]
-        if m.duration_s <= 0.0 or t_s >= m.t0_s + m.duration_s:
-            return m.p1_m, np.zeros(3), phase
-        u = (t_s - m.t0_s) / m.duration_s
-        d = m.p1_m - m.p0_m
-        return (m.p0_m + d * (u * u * (3.0 - 2.0 * u)),
-                d * (6.0 * u * (1.0 - u) / m.duration_s), phase)
+from jsbsim_wake.errors import InputError
+from jsbsim_wake.scenario import AircraftConfig, LeaderPhase, OffsetUnit, Role
 
 
 @dataclass
 class LeaderScript:
-    """The leader's targets against time."""
+    """The leader's targets against time, as the scenario gives them."""
 
     phases: tuple[LeaderPhase, ...]
     commands: list[LeaderCommand]
@@ -101,6 +75,271 @@ class LeaderScript:
     def phase_names(self) -> list[str]:
         return ["start"] + [p.name for p in self.phases]
 
-    def command(self, t_s: float) -> tuple[LeaderCommand, int]:
-        k = bisect.bisect_right(self.starts_s, t_s) - 1
-        return self.commands[k], k
+
+#: Rows of each trailer's move table left free for moves added at run time.
+SPARE_MOVES = 256
+
+
+class MOVE(IntEnum):
+    """Columns of one trailer move (leader heading frame: x behind, y right, z down)."""
+
+    T0_S = 0            #: start, s
+    DURATION_S = 1      #: ramp time, s (0: a step)
+    P0_X_M = 2          #: where the command was at T0_S, m
+    P0_Y_M = 3
+    P0_Z_M = 4
+    P1_X_M = 5          #: where it goes, m
+    P1_Y_M = 6
+    P1_Z_M = 7
+
+
+@njit(cache=True)
+def _bisect_right(a: np.ndarray, n: int, x: float) -> int:
+    """Python's ``bisect.bisect_right(a[:n], x)``."""
+    lo, hi = 0, n
+    while lo < hi:
+        mid = (lo + hi) // 2
+        if x < a[mid]:
+            hi = mid
+        else:
+            lo = mid + 1
+    return lo
+
+
+@njit(cache=True)
+def trailer_command(t_s: float, i: int, start_m: np.ndarray, moves: np.ndarray,
+                    n_moves: np.ndarray, phase_starts_s: np.ndarray, n_phases: np.ndarray,
+                    commands_out: np.ndarray) -> int:
+    """Write trailer ``i``'s commanded offset and rate at ``t_s`` into ``commands_out[i]``; its phase."""
+    phase = _bisect_right(phase_starts_s[i], n_phases[i], t_s) - 1
+    k = _bisect_right(moves[i, :, MOVE.T0_S], n_moves[i], t_s) - 1
+    out = commands_out[i]
+    if k < 0:
+        out[CMD.X_M], out[CMD.Y_M], out[CMD.Z_M] = start_m[i, 0], start_m[i, 1], start_m[i, 2]
+        out[CMD.X_RATE_MPS] = out[CMD.Y_RATE_MPS] = out[CMD.Z_RATE_MPS] = 0.0
+        return phase
+    m = moves[i, k]
+    duration = m[MOVE.DURATION_S]
+    if duration <= 0.0 or t_s >= m[MOVE.T0_S] + duration:
+        out[CMD.X_M], out[CMD.Y_M], out[CMD.Z_M] = m[MOVE.P1_X_M], m[MOVE.P1_Y_M], m[MOVE.P1_Z_M]
+        out[CMD.X_RATE_MPS] = out[CMD.Y_RATE_MPS] = out[CMD.Z_RATE_MPS] = 0.0
+        return phase
+    u = (t_s - m[MOVE.T0_S]) / duration
+    shape = u * u * (3.0 - 2.0 * u)
+    slope = 6.0 * u * (1.0 - u) / duration
+    dx = m[MOVE.P1_X_M] - m[MOVE.P0_X_M]
+    dy = m[MOVE.P1_Y_M] - m[MOVE.P0_Y_M]
+    dz = m[MOVE.P1_Z_M] - m[MOVE.P0_Z_M]
+    out[CMD.X_M] = m[MOVE.P0_X_M] + dx * shape
+    out[CMD.Y_M] = m[MOVE.P0_Y_M] + dy * shape
+    out[CMD.Z_M] = m[MOVE.P0_Z_M] + dz * shape
+    out[CMD.X_RATE_MPS] = dx * slope
+    out[CMD.Y_RATE_MPS] = dy * slope
+    out[CMD.Z_RATE_MPS] = dz * slope
+    return phase
+
+
+@njit(cache=True)
+def leader_command(t_s: float, i: int, leader_starts_s: np.ndarray, leader_commands: np.ndarray,
+                   n_leader: np.ndarray, commands_out: np.ndarray) -> int:
+    """Write leader ``i``'s command in force at ``t_s`` into ``commands_out[i]``; its phase."""
+    k = _bisect_right(leader_starts_s[i], n_leader[i], t_s) - 1
+    # before the first start (t < 0) the Python list index -1 took the last command
+    row = k if k >= 0 else n_leader[i] - 1
+    src = leader_commands[i, row]
+    out = commands_out[i]
+    out[CMD.AIRSPEED_MPS] = src[CMD.AIRSPEED_MPS]
+    out[CMD.ALTITUDE_M] = src[CMD.ALTITUDE_M]
+    out[CMD.LATERAL_MODE] = src[CMD.LATERAL_MODE]
+    out[CMD.HEADING_RAD] = src[CMD.HEADING_RAD]
+    out[CMD.TURN_RATE_RAD_S] = src[CMD.TURN_RATE_RAD_S]
+    out[CMD.BANK_RAD] = src[CMD.BANK_RAD]
+    return k
+
+
+@njit(cache=True)
+def script_commands(t_s: float, role_code: np.ndarray, start_m: np.ndarray, moves: np.ndarray,
+                    n_moves: np.ndarray, phase_starts_s: np.ndarray, n_phases: np.ndarray,
+                    leader_starts_s: np.ndarray, leader_commands: np.ndarray,
+                    n_leader: np.ndarray, commands_out: np.ndarray,
+                    phases_out: np.ndarray) -> None:
+    """Every aircraft's command (``commands_out`` (n, len(CMD))) and phase (``phases_out`` (n,) int64) at ``t_s``."""
+    for i in range(role_code.shape[0]):
+        if role_code[i] == RoleCode.TRAILER:
+            phases_out[i] = trailer_command(t_s, i, start_m, moves, n_moves, phase_starts_s,
+                                            n_phases, commands_out)
+        else:
+            phases_out[i] = leader_command(t_s, i, leader_starts_s, leader_commands, n_leader,
+                                           commands_out)
+
+
+@dataclass
+class ScriptTables:
+    """The scripts of every aircraft of a run; arrays are (n_aircraft, ...) in the telemetry's order.
+
+    Trailer rows of the leader tables and leader rows of the trailer tables
+    are unused (counts 0).
+    """
+
+    role_code: np.ndarray            #: (n,) int64, RoleCode
+    start_m: np.ndarray              #: (n, 3) trailer offset before any move, m
+    moves: np.ndarray                #: (n, capacity, len(MOVE)); rows past n_moves unused
+    n_moves: np.ndarray              #: (n,) int64
+    phase_starts_s: np.ndarray       #: (n, capacity + 1) trailer phase starts, s (0 first)
+    n_phases: np.ndarray             #: (n,) int64
+    leader_starts_s: np.ndarray      #: (n, n_leader_max) leader phase starts, s (0 first)
+    leader_commands: np.ndarray      #: (n, n_leader_max, len(CMD)) leader columns filled
+    n_leader: np.ndarray             #: (n,) int64
+    trailer_phase_names: list[list[str]]   #: per aircraft (empty for leaders)
+    leader_phase_names: list[list[str]]    #: per aircraft (empty for trailers)
+
+    @classmethod
+    def build(cls, aircraft: Sequence[AircraftConfig], leader_span_m: Mapping[str, float],
+              leader_airspeed_mps: float, leader_altitude_m: float,
+              spare_moves: int = SPARE_MOVES) -> ScriptTables:
+        """Tables of the scenario's ``aircraft``.
+
+        ``leader_span_m``: span of each trailer's leader by trailer name, m
+        (offsets in ``unit = "span"`` scale by it).  The leaders start at
+        ``leader_airspeed_mps`` and ``leader_altitude_m`` on their heading.
+        """
+        n = len(aircraft)
+        roles = np.array([RoleCode.LEADER if a.role is Role.LEADER else RoleCode.TRAILER
+                          for a in aircraft], dtype=np.int64)
+        capacity = max([len(a.trailer_script) for a in aircraft] + [0]) + int(spare_moves)
+        leader_scripts = {i: LeaderScript.build(a, leader_airspeed_mps, leader_altitude_m)
+                          for i, a in enumerate(aircraft) if a.role is Role.LEADER}
+        n_leader_max = max([len(s.commands) for s in leader_scripts.values()] + [1])
+        tables = cls(
+            role_code=roles, start_m=np.full((n, 3), np.nan),
+            moves=np.full((n, capacity, len(MOVE)), np.nan), n_moves=np.zeros(n, np.int64),
+            phase_starts_s=np.full((n, capacity + 1), np.nan), n_phases=np.zeros(n, np.int64),
+            leader_starts_s=np.full((n, n_leader_max), np.nan),
+            leader_commands=np.full((n, n_leader_max, len(CMD)), np.nan),
+            n_leader=np.zeros(n, np.int64),
+            trailer_phase_names=[[] for _ in range(n)], leader_phase_names=[[] for _ in range(n)])
+        for i, a in enumerate(aircraft):
+            if a.role is Role.LEADER:
+                script = leader_scripts[i]
+                for k, (t0, cmd) in enumerate(zip(script.starts_s, script.commands)):
+                    tables.leader_starts_s[i, k] = t0
+                    pack_leader_command(cmd, tables.leader_commands[i, k])
+                tables.n_leader[i] = len(script.commands)
+                tables.leader_phase_names[i] = list(script.phase_names)
+                continue
+            scale = leader_span_m[a.name] if a.unit is OffsetUnit.SPAN else 1.0
+            tables.start_m[i] = np.asarray(a.start, float) * scale
+            tables.phase_starts_s[i, 0] = 0.0
+            tables.n_phases[i] = 1
+            tables.trailer_phase_names[i] = ["start"]
+            for ph in a.trailer_script:
+                tables.append_move(i, ph.at_s, np.asarray(ph.to, float) * scale, ph.ramp_s, ph.name)
+        return tables
+
+    @property
+    def n_aircraft(self) -> int:
+        return int(self.role_code.shape[0])
+
+    @property
+    def capacity(self) -> int:
+        """Rows of each trailer's move table."""
+        return int(self.moves.shape[1])
+
+    def evaluate(self, t_s: float, commands_out: np.ndarray, phases_out: np.ndarray) -> None:
+        """:func:`script_commands` on these tables."""
+        script_commands(t_s, self.role_code, self.start_m, self.moves, self.n_moves,
+                        self.phase_starts_s, self.n_phases, self.leader_starts_s,
+                        self.leader_commands, self.n_leader, commands_out, phases_out)
+
+    def trailer_offset(self, i: int, t_s: float) -> tuple[np.ndarray, np.ndarray, int]:
+        """(offset m, rate m/s, phase) of trailer ``i`` at ``t_s``, each offset/rate shape (3,)."""
+        self._check_trailer(i)
+        out = new_commands(self.n_aircraft)
+        phase = trailer_command(float(t_s), i, self.start_m, self.moves, self.n_moves,
+                                self.phase_starts_s, self.n_phases, out)
+        return (out[i, CMD.X_M:CMD.Z_M + 1].copy(), out[i, CMD.X_RATE_MPS:CMD.Z_RATE_MPS + 1].copy(),
+                phase)
+
+    def offsets_m(self, i: int) -> np.ndarray:
+        """Trailer ``i``'s start and the end point of every move, (n_moves + 1, 3), m."""
+        self._check_trailer(i)
+        ends = self.moves[i, :self.n_moves[i], MOVE.P1_X_M:MOVE.P1_Z_M + 1]
+        return np.vstack([self.start_m[i][None], ends])
+
+    def append_move(self, i: int, t_s: float, to_m: Sequence[float] | np.ndarray,
+                    ramp_s: float, name: str = "move") -> int:
+        """Add a move of trailer ``i``: from ``t_s`` on, go from where the command is to ``to_m``.
+
+        ``to_m``: (x behind, y right, z down) in the leader's heading frame,
+        m; ``ramp_s``: duration of the smooth step, s (0: a step).  The move
+        is a new phase named ``name``.  ``t_s`` must not be before the last
+        phase's start.  Returns the new phase index.  Raises
+        :class:`InputError` for a bad value or a full table.
+        """
+        self._check_trailer(i)
+        to = np.asarray(to_m, dtype=float)
+        if to.shape != (3,) or not np.isfinite(to).all():
+            raise InputError(f"move of aircraft {i}: to_m must be 3 finite metres, got {to_m!r}")
+        if not (math.isfinite(ramp_s) and ramp_s >= 0.0):
+            raise InputError(f"move of aircraft {i}: ramp_s must be >= 0, got {ramp_s}")
+        last_start = self.phase_starts_s[i, self.n_phases[i] - 1]
+        if not (math.isfinite(t_s) and t_s >= last_start):
+            raise InputError(f"move of aircraft {i}: t_s must be >= {last_start} "
+                             f"(the last phase's start), got {t_s}")
+        k = int(self.n_moves[i])
+        if k >= self.capacity:
+            raise InputError(f"move of aircraft {i}: the move table is full ({self.capacity} moves)")
+        here, _, _ = self.trailer_offset(i, t_s)
+        row = self.moves[i, k]
+        row[MOVE.T0_S] = t_s
+        row[MOVE.DURATION_S] = ramp_s
+        row[MOVE.P0_X_M:MOVE.P0_Z_M + 1] = here
+        row[MOVE.P1_X_M:MOVE.P1_Z_M + 1] = to
+        self.phase_starts_s[i, self.n_phases[i]] = t_s
+        # the counts last: a compiled reader sees the move whole or not at all
+        self.n_moves[i] = k + 1
+        self.n_phases[i] += 1
+        self.trailer_phase_names[i].append(name)
+        return int(self.n_phases[i] - 1)
+
+    def _check_trailer(self, i: int) -> None:
+        if not (0 <= i < self.n_aircraft) or self.role_code[i] != RoleCode.TRAILER:
+            raise InputError(f"aircraft {i}: not a trailer")
+
+
+class TrailerScript:
+    """One trailer's rows of a :class:`ScriptTables` (a view: moves appended later show)."""
+
+    def __init__(self, tables: ScriptTables, index: int) -> None:
+        tables._check_trailer(index)
+        self.tables = tables
+        self.index = index
+
+    @classmethod
+    def build(cls, cfg: AircraftConfig, leader_span_m: float,
+              spare_moves: int = SPARE_MOVES) -> TrailerScript:
+        """The script of one trailer alone (leader span in m, for ``unit = "span"``)."""
+        return cls(ScriptTables.build((cfg,), {cfg.name: leader_span_m}, math.nan, math.nan,
+                                      spare_moves), 0)
+
+    @property
+    def phase_names(self) -> list[str]:
+        return self.tables.trailer_phase_names[self.index]
+
+    @property
+    def offsets_m(self) -> np.ndarray:
+        """The start and the end point of every move, (n + 1, 3), m."""
+        return self.tables.offsets_m(self.index)
+
+    def command(self, t_s: float) -> tuple[np.ndarray, np.ndarray, int]:
+        """(offset m, rate m/s, phase index) at time t (each vector shape (3,))."""
+        return self.tables.trailer_offset(self.index, t_s)
+
+    def append_move(self, t_s: float, to_m: Sequence[float] | np.ndarray, ramp_s: float,
+                    name: str = "move") -> int:
+        """:meth:`ScriptTables.append_move` for this trailer."""
+        return self.tables.append_move(self.index, t_s, to_m, ramp_s, name)
+
+
+__all__ = ["MOVE", "SPARE_MOVES", "LeaderScript", "ScriptTables", "TrailerScript", "leader_command",
+           "script_commands", "trailer_command"]
