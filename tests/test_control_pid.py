@@ -161,3 +161,20 @@ def test_turn_rate_mode_starts_its_reference_at_the_heading_and_resets_the_headi
     lead.step(LeaderCommand(TRIM.airspeed_mps, TRIM.alt_m, turn_rate_rad_s=rate))
     assert lead.state[0, S.PSI_REF_RAD] == pytest.approx(0.3 + 2 * rate * DT_S, rel=1e-15)
     assert lead.commands[0, CMD.LATERAL_MODE] == LateralMode.TURN_RATE
+
+
+def test_autopilots_bundle_checks_leaders_and_steps_like_the_kernel() -> None:
+    from jsbsim_wake.control.pack import Autopilots
+    from jsbsim_wake.errors import InputError
+    g = load_gains("paper_uav")
+    with pytest.raises(InputError, match="trailer 1 has no valid leader"):
+        Autopilots.build([g.leader, g.trailer], [TRIM, TRIM], [-1, 1])
+    with pytest.raises(InputError, match="leader indices"):
+        Autopilots.build([g.leader, g.trailer], [TRIM, TRIM], [-1])
+    ap = Autopilots.build([g.leader], [TRIM], [-1])
+    lead = Leader()
+    cmd = LeaderCommand(TRIM.airspeed_mps, TRIM.alt_m, bank_rad=0.1)
+    pack_leader_command(cmd, ap.commands[0])
+    np.testing.assert_array_equal(ap.step(lead.rows, DT_S), lead.step(cmd)[None])
+    ap.reset()
+    assert ap.state[0, S.ROLL_I] == 0.0 and ap.state[0, S.MODE] == LateralMode.NONE

@@ -153,25 +153,19 @@ def _coupling_us_per_pair(sim, loops: int = 3000) -> float:
 
 def _autopilot_us(runner, loops: int = 2000) -> float:
     """Script commands and the compiled autopilots of every aircraft, one step, us (Python calls)."""
-    from jsbsim_wake.control.kernel import autopilot_step
-    from jsbsim_wake.control.layout import CTL
-    from jsbsim_wake.control.pack import new_commands, new_state, pack_gains, pack_roles, pack_trim
+    from jsbsim_wake.control.pack import Autopilots
     from jsbsim_wake.control.trim import capture_trim
     from jsbsim_wake.scenario import Role
     sim, sc, tables = runner.sim, runner.scenario, runner.scripts
     rows = sim.telemetry.aircraft
-    n = len(sc.aircraft)
-    trims = [capture_trim(v.fdm) for v in sim.vehicles]
-    gain_sets = [runner.gains[a.name].leader if a.role is Role.LEADER else runner.gains[a.name].trailer
-                 for a in sc.aircraft]
-    roles, gains, trim = pack_roles(gain_sets), pack_gains(gain_sets, trims), pack_trim(trims)
-    leader_index = np.array(sim.telemetry.leader_index, dtype=np.int64)
-    state, commands = new_state(n), new_commands(n)
-    controls, phases = np.zeros((n, len(CTL))), np.zeros(n, np.int64)
+    ap = Autopilots.build([runner.gains[a.name].leader if a.role is Role.LEADER
+                           else runner.gains[a.name].trailer for a in sc.aircraft],
+                          [capture_trim(v.fdm) for v in sim.vehicles], sim.telemetry.leader_index)
+    phases = np.zeros(len(sc.aircraft), np.int64)
 
     def step() -> None:
-        tables.evaluate(0.0, commands, phases)
-        autopilot_step(rows, leader_index, roles, gains, trim, state, commands, sc.dt_s, controls)
+        tables.evaluate(0.0, ap.commands, phases)
+        ap.step(rows, sc.dt_s)
 
     step()   # compile outside the timing
     t0 = time.perf_counter()

@@ -9,12 +9,13 @@ from __future__ import annotations
 
 import math
 from collections.abc import Sequence
+from dataclasses import dataclass
 
 import numpy as np
 
 from jsbsim_wake.control.gains import LeaderGains, PidGains, TrailerGains
-from jsbsim_wake.control.kernel import reset_state
-from jsbsim_wake.control.layout import CMD, G, PID_LOOPS, S, TR, LateralMode, PidTerm, RoleCode
+from jsbsim_wake.control.kernel import autopilot_step, reset_state
+from jsbsim_wake.control.layout import CMD, CTL, G, PID_LOOPS, S, TR, LateralMode, PidTerm, RoleCode
 from jsbsim_wake.control.signals import LeaderCommand, TrimPoint
 from jsbsim_wake.errors import InputError
 
@@ -143,5 +144,43 @@ def new_commands(n_aircraft: int) -> np.ndarray:
     return np.full((n_aircraft, len(CMD)), np.nan)
 
 
-__all__ = ["narrowed", "new_commands", "new_state", "pack_gains", "pack_leader_command",
+@dataclass
+class Autopilots:
+    """Every array :func:`~.kernel.autopilot_step` takes, for one run (one row per aircraft)."""
+
+    role_code: np.ndarray      #: (n,) int64, RoleCode
+    leader_index: np.ndarray   #: (n,) int64, -1 for a leader
+    gains: np.ndarray          #: (n, len(G))
+    trim: np.ndarray           #: (n, len(TR))
+    state: np.ndarray          #: (n, len(S)), updated by each step
+    commands: np.ndarray       #: (n, len(CMD)), to be filled (e.g. by the script tables)
+    controls: np.ndarray       #: (n, len(CTL)), written by each step
+
+    @classmethod
+    def build(cls, gains: Sequence[LeaderGains | TrailerGains], trims: Sequence[TrimPoint],
+              leader_index: Sequence[int]) -> Autopilots:
+        """Packed from each aircraft's role gains, trim point and leader (-1: none)."""
+        n = len(gains)
+        if len(leader_index) != n:
+            raise InputError(f"Autopilots: {len(leader_index)} leader indices for {n} aircraft")
+        roles = pack_roles(gains)
+        for i, (role, k) in enumerate(zip(roles, leader_index)):
+            if role == RoleCode.TRAILER and not (0 <= k < n and k != i):
+                raise InputError(f"Autopilots: trailer {i} has no valid leader (index {k})")
+        return cls(role_code=roles, leader_index=np.asarray(leader_index, dtype=np.int64),
+                   gains=pack_gains(gains, trims), trim=pack_trim(trims), state=new_state(n),
+                   commands=new_commands(n), controls=np.zeros((n, len(CTL))))
+
+    def step(self, rows: np.ndarray, dt_s: float) -> np.ndarray:
+        """One step of every autopilot on telemetry ``rows``; returns ``controls`` (n, len(CTL))."""
+        autopilot_step(rows, self.leader_index, self.role_code, self.gains, self.trim, self.state,
+                       self.commands, dt_s, self.controls)
+        return self.controls
+
+    def reset(self) -> None:
+        """Clear every integrator, filter and mode memory (a new run)."""
+        reset_state(self.state)
+
+
+__all__ = ["Autopilots", "narrowed", "new_commands", "new_state", "pack_gains", "pack_leader_command",
            "pack_roles", "pack_trim", "role_of"]

@@ -22,7 +22,7 @@ from numba import njit
 from jsbsim_wake.control import load_gains
 from jsbsim_wake.control.kernel import autopilot_step
 from jsbsim_wake.control.layout import CMD, CTL, RoleCode
-from jsbsim_wake.control.pack import new_commands, new_state, pack_gains, pack_roles, pack_trim
+from jsbsim_wake.control.pack import Autopilots
 from jsbsim_wake.control.trim import capture_trim
 from jsbsim_wake.errors import InputError, RunFault, WakeError
 from jsbsim_wake.jsbsim_io.loader import find_model
@@ -218,21 +218,17 @@ class Runner:
             self._open_outputs_safely()
             return self._stop(f"trim failed: {exc.reason}", False, wall0, stats)
         # the built-in autopilots of every aircraft: one compiled call per step
-        gain_sets = [self.gains[a.name].leader if a.role is Role.LEADER else self.gains[a.name].trailer
-                     for a in sc.aircraft]
-        trim_points = [trims[a.name] for a in sc.aircraft]
-        n_aircraft = len(gain_sets)
-        role_code = pack_roles(gain_sets)
-        ap_gains, ap_trim = pack_gains(gain_sets, trim_points), pack_trim(trim_points)
-        ap_state, commands = new_state(n_aircraft), new_commands(n_aircraft)
-        controls = np.zeros((n_aircraft, len(CTL)))
+        ap = Autopilots.build([self.gains[a.name].leader if a.role is Role.LEADER
+                               else self.gains[a.name].trailer for a in sc.aircraft],
+                              [trims[a.name] for a in sc.aircraft], tel.leader_index)
+        n_aircraft = len(sc.aircraft)
+        commands, controls = ap.commands, ap.controls
         phase_now = np.zeros(n_aircraft, np.int64)
-        leader_index = np.array(tel.leader_index, dtype=np.int64)
         tables = self.scripts
-        is_trailer = [int(r) == RoleCode.TRAILER for r in role_code]
+        is_trailer = [int(r) == RoleCode.TRAILER for r in ap.role_code]
         # compile (or load) the kernels now, on scratch state: not in the paced loop
         tables.evaluate(0.0, commands, phase_now)
-        autopilot_step(tel.aircraft, leader_index, role_code, ap_gains, ap_trim, ap_state.copy(),
+        autopilot_step(tel.aircraft, ap.leader_index, ap.role_code, ap.gains, ap.trim, ap.state.copy(),
                        commands, sc.dt_s, controls)
         self._open_outputs()
         if sc.atmosphere.turbulence is not Turbulence.NONE:
@@ -257,8 +253,7 @@ class Runner:
                 script_commands(t, tables.role_code, tables.start_m, tables.moves, tables.n_moves,
                                 tables.phase_starts_s, tables.n_phases, tables.leader_starts_s,
                                 tables.leader_commands, tables.n_leader, commands, phase_now)
-                autopilot_step(rows, leader_index, role_code, ap_gains, ap_trim, ap_state, commands,
-                               dt, controls)
+                ap.step(rows, dt)
                 for i in range(n_aircraft):
                     row = rows[i]
                     phase = int(phase_now[i])
