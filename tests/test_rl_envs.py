@@ -26,7 +26,7 @@ from pettingzoo.test import parallel_api_test  # noqa: E402
 
 import jsbsim_wake as jw  # noqa: E402
 from jsbsim_wake.errors import InputError  # noqa: E402
-from jsbsim_wake.rl import (CTRL, ENV_ID, MODULE_ENV_ID, N_OBS, OBS, StationKeepingEnv,  # noqa: E402
+from jsbsim_wake.rl import (CTL, ENV_ID, MODULE_ENV_ID, N_OBS, OBS, StationKeepingEnv,  # noqa: E402
                             StationKeepingParallelEnv)
 from jsbsim_wake.record.topics import AircraftTopic  # noqa: E402
 from jsbsim_wake.scenario import Turbulence  # noqa: E402
@@ -120,7 +120,7 @@ def test_reward_is_the_weighted_position_error_and_control_effort() -> None:
     np.testing.assert_array_equal(info["controls"], a)
     # an action outside the space is clipped (throttle 1.7 -> 1)
     _, _, _, _, info = env.step(np.array([0.0, 0.0, 0.0, 1.7], dtype=np.float32))
-    assert info["controls"][CTRL.THROTTLE] == 1.0
+    assert info["controls"][CTL.THROTTLE] == 1.0
     env.close()
 
 
@@ -220,8 +220,8 @@ def test_parallel_agents_act_on_their_own_trailer() -> None:
     np.testing.assert_array_equal(infos["wing2"]["controls"], np.clip(b2 + push.astype(float), -1, 1))
     # the command written is read back from JSBSim at the next step
     rows = env.flight.loop.sim.telemetry.aircraft
-    assert rows[2, AC.THROTTLE_CMD] == infos["wing2"]["controls"][CTRL.THROTTLE]
-    assert rows[1, AC.THROTTLE_CMD] == b1[CTRL.THROTTLE]
+    assert rows[2, AC.THROTTLE_CMD] == infos["wing2"]["controls"][CTL.THROTTLE]
+    assert rows[1, AC.THROTTLE_CMD] == b1[CTL.THROTTLE]
     with pytest.raises(InputError, match="'lead' is not a live agent"):
         env.step({"lead": push})
     env.close()
@@ -233,7 +233,7 @@ def test_a_fault_terminates_with_the_penalty(tmp_path: Path) -> None:
     env = StationKeepingEnv("refueling", duration_s=30.0, out=out)
     env.reset(seed=0)
     dive = np.zeros(4, dtype=np.float32)
-    dive[CTRL.ELEVATOR], dive[CTRL.THROTTLE] = 1.0, 1.0            # full nose-down, full power
+    dive[CTL.ELEVATOR], dive[CTL.THROTTLE] = 1.0, 1.0            # full nose-down, full power
     terminated = truncated = False
     n = 0
     while not (terminated or truncated):

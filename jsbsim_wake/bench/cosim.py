@@ -176,11 +176,18 @@ def _coupling_us_per_pair(sim, loops: int = 3000) -> float:
 
 
 def _autopilot_us(loop: StepLoop, loops: int = 2000) -> float:
-    """The built-in autopilots of every aircraft, once, on the loop's current rows."""
-    out = np.empty_like(loop.builtin_controls)
-    sense, t = loop.autopilots.sense, loop.t_s
-    sense(t, out)
+    """Script commands and the built-in autopilots of every aircraft, once, called alone."""
+    from jsbsim_wake.sim.step_kernel import control_step
+    sc, sim = loop.scenario, loop.sim
+    args = (*loop.autopilots.control_args(), sim.io.write_map, sim.io.writes.copy(),
+            sim.gust_ned_fps, sim.rates_eff)
+    rows = sim.telemetry.aircraft.copy()
+    state = loop.autopilots.bundle.state.copy()      # the timed calls must not move the loop's own
+    t = loop.t_s
+    control_step(t, sc.dt_s, rows, *args)
     t0 = time.perf_counter()
     for _ in range(loops):
-        sense(t, out)
-    return (time.perf_counter() - t0) / loops * 1e6
+        control_step(t, sc.dt_s, rows, *args)
+    us = (time.perf_counter() - t0) / loops * 1e6
+    loop.autopilots.bundle.state[:] = state
+    return us

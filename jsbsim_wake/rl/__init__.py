@@ -34,7 +34,7 @@ _API = {
     "StationKeepingParallelEnv": "jsbsim_wake.rl.parallel_env",
     "OBS": "jsbsim_wake.rl.layout",
     "N_OBS": "jsbsim_wake.rl.layout",
-    "CTRL": "jsbsim_wake.sim.observation",
+    "CTL": "jsbsim_wake.sim.observation",
     "RewardWeights": "jsbsim_wake.rl.reward",
     "env_steps_per_s": "jsbsim_wake.rl.bench",
 }

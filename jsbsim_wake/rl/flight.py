@@ -29,7 +29,8 @@ from jsbsim_wake.rl.layout import ACTION_HIGH, ACTION_LOW, N_OBS, OBS
 from jsbsim_wake.rl.reward import RewardWeights
 from jsbsim_wake.scenario import Role, Scenario
 from jsbsim_wake.session import Session
-from jsbsim_wake.sim.observation import CTRL, N_CTRL
+from jsbsim_wake.control.layout import CTL
+from jsbsim_wake.sim.observation import N_CTRL
 from jsbsim_wake.sim.loop import StepLoop
 from jsbsim_wake.sim.telemetry import AC
 
@@ -114,7 +115,7 @@ class Flight:
         self._actions = np.zeros((k, N_CTRL))
         self._zero = np.zeros((k, N_CTRL))
         self._all = np.ones(k, dtype=bool)
-        #: the controls the agents fly at the current simulation step (k, N_CTRL), columns CTRL
+        #: the controls the agents fly at the current simulation step (k, N_CTRL), columns CTL
         self._u = np.zeros((k, N_CTRL))
         # the loop copies the rows when it acts: the views follow _u
         self._overrides: dict[int, np.ndarray] = {i: self._u[j] for j, i in enumerate(self._idx)}
@@ -135,8 +136,8 @@ class Flight:
         trims = [loop.trims[n] for n in self.names]
         trim_u = self._trim_u = np.zeros((len(trims), N_CTRL))
         for j, t in enumerate(trims):
-            trim_u[j, CTRL.AILERON], trim_u[j, CTRL.ELEVATOR] = t.aileron, t.elevator
-            trim_u[j, CTRL.RUDDER], trim_u[j, CTRL.THROTTLE] = t.rudder, t.throttle
+            trim_u[j, CTL.AILERON], trim_u[j, CTL.ELEVATOR] = t.aileron, t.elevator
+            trim_u[j, CTL.RUDDER], trim_u[j, CTL.THROTTLE] = t.rudder, t.throttle
         self._trim_v = np.array([t.airspeed_mps for t in trims])
         obs = self._observe()
         if not np.isfinite(obs).all():

@@ -56,7 +56,7 @@ class StationKeepingEnv(gymnasium.Env[np.ndarray, np.ndarray]):
     ``info``: ``reason`` (the loop's: "running", "completed", "diverged:
     ..."), ``ok``, ``t_s`` (simulation time of the observation, s),
     ``builtin_controls`` (the built-in autopilot's controls at this
-    observation, CTRL columns), ``controls`` (those flown at the last
+    observation, CTL columns), ``controls`` (those flown at the last
     simulation step), ``observation_stale`` (the state was not finite; the
     observation repeats the last finite one).
     """
@@ -103,7 +103,7 @@ class StationKeepingEnv(gymnasium.Env[np.ndarray, np.ndarray]):
         return obs[0].astype(OBS_DTYPE), self._flight.info(0)
 
     def step(self, action: np.ndarray) -> tuple[np.ndarray, float, bool, bool, dict[str, Any]]:
-        """Hold ``action`` (CTRL columns) for one agent period; see the class docstring."""
+        """Hold ``action`` (CTL columns) for one agent period; see the class docstring."""
         a = np.asarray(action, dtype=float)
         if a.shape != (N_CTRL,):
             raise InputError(f"action: must have shape ({N_CTRL},) (aileron, elevator, rudder, throttle), "

@@ -23,7 +23,7 @@ The heading enters relative to the leader's, not as the absolute heading, so
 that the observation does not depend on the direction of flight and has no
 jump at north.
 
-Action (:class:`~jsbsim_wake.sim.observation.CTRL` columns, float32):
+Action (:class:`~jsbsim_wake.sim.observation.CTL` columns, float32):
 aileron, elevator, rudder in [-1, 1], throttle in [0, 1] (JSBSim's normalised
 commands, :class:`~jsbsim_wake.control.signals.Controls`).  In residual mode
 every column is in [-1, 1] and is added to the built-in autopilot's controls.
@@ -36,7 +36,8 @@ from enum import IntEnum
 import numpy as np
 from gymnasium import spaces
 
-from jsbsim_wake.sim.observation import CTRL, N_CTRL
+from jsbsim_wake.control.layout import CTL
+from jsbsim_wake.sim.observation import N_CTRL
 
 
 class OBS(IntEnum):
@@ -66,9 +67,9 @@ class OBS(IntEnum):
 N_OBS = len(OBS)
 OBS_DTYPE = np.float32
 
-#: bounds of the direct action (CTRL columns)
+#: bounds of the direct action (CTL columns)
 ACTION_LOW = np.full(N_CTRL, -1.0)
-ACTION_LOW[CTRL.THROTTLE] = 0.0
+ACTION_LOW[CTL.THROTTLE] = 0.0
 ACTION_HIGH = np.ones(N_CTRL)
 
 

@@ -1,65 +1,50 @@
-"""The built-in autopilots of every aircraft, as the step loop senses them.
+"""The built-in autopilots of every aircraft, as the step loop flies them.
 
-:meth:`BuiltinAutopilots.sense` evaluates the script commands at the step's
-time, writes the commanded station (``AC.CMD_*``) and the phase
-(``AC.PHASE``) into the telemetry, and fills every aircraft's controls
-(columns :class:`~jsbsim_wake.sim.observation.CTRL`) without writing them to
-JSBSim: the loop decides whose controls fly.
+One :class:`~jsbsim_wake.control.pack.Autopilots` bundle (the compiled
+kernel's gains, trim, state, commands and controls, one row per aircraft)
+and the run's :class:`~jsbsim_wake.sim.script.ScriptTables`.  The per-step
+work is :func:`~jsbsim_wake.sim.step_kernel.control_step`, inside the fused
+step kernel; this class only packs its arguments.
 """
 
 from __future__ import annotations
 
 import numpy as np
 
-from jsbsim_wake.control import LeaderAutopilot, StationKeeper
-from jsbsim_wake.control.station_keeping import relative_rate_mps
+from jsbsim_wake.control.kernel import relative_rate_mps
+from jsbsim_wake.control.pack import Autopilots
 from jsbsim_wake.scenario import Role, Scenario
-from jsbsim_wake.sim.script import LeaderScript, TrailerScript
-from jsbsim_wake.sim.telemetry import AC, Telemetry
+from jsbsim_wake.sim.script import ScriptTables
+from jsbsim_wake.sim.telemetry import Telemetry
 
 
 class BuiltinAutopilots:
-    """Leader autopilot and station keepers of one episode."""
+    """Leader autopilot and station keepers of one episode (compiled)."""
 
-    def __init__(self, scenario: Scenario, gains: dict, trims: dict, leader_script: LeaderScript,
-                 trailer_scripts: dict[str, TrailerScript], telemetry: Telemetry) -> None:
+    def __init__(self, scenario: Scenario, gains: dict, trims: dict, tables: ScriptTables,
+                 telemetry: Telemetry, leader_index: np.ndarray) -> None:
         self._tel = telemetry
-        self._leader_script = leader_script
-        self._items = []
-        for a in scenario.aircraft:
-            g = gains[a.name]
-            if a.role is Role.LEADER:
-                self._items.append((True, LeaderAutopilot(g.leader, trims[a.name]), None, None))
-            else:
-                self._items.append((False, StationKeeper(g.trailer, trims[a.name]),
-                                    scenario.index(a.leader), trailer_scripts[a.name]))
-        self._dt = scenario.dt_s
-        self._phases = [-1] * len(self._items)
+        self.tables = tables
+        role_gains = [gains[a.name].leader if a.role is Role.LEADER else gains[a.name].trailer
+                      for a in scenario.aircraft]
+        self.bundle = Autopilots.build(role_gains, [trims[a.name] for a in scenario.aircraft],
+                                       [int(k) for k in leader_index])
+        n = len(scenario.aircraft)
+        #: each aircraft's script phase at the sensed step, and at the one before (-1 at the start)
+        self.phases = np.full(n, -1, dtype=np.int64)
+        self.prev_phases = np.full(n, -1, dtype=np.int64)
 
-    def sense(self, t_s: float, controls_out: np.ndarray) -> list[int]:
-        """Controls of every aircraft into ``controls_out`` (n, 4); returns the phase indices."""
-        rows = self._tel.aircraft
-        dt = self._dt
-        phases = self._phases
-        for i, (is_leader, ctl, L, script) in enumerate(self._items):
-            row = rows[i]
-            if is_leader:
-                cmd, phase = self._leader_script.command(t_s)
-                c = ctl.update(row, cmd, dt)
-                row[AC.PHASE] = -1
-            else:
-                off, rate, phase = script.command(t_s)
-                row[AC.CMD_X_M] = off[0]
-                row[AC.CMD_Y_M] = off[1]
-                row[AC.CMD_Z_M] = off[2]
-                c = ctl.update(row, rows[L], off, rate, dt)
-                row[AC.PHASE] = phase
-            phases[i] = phase
-            out = controls_out[i]
-            out[0], out[1], out[2], out[3] = c.aileron, c.elevator, c.rudder, c.throttle
-        return phases
+    @property
+    def controls(self) -> np.ndarray:
+        """The built-in controls of the sensed step, (n, 4), columns CTL (the kernel writes them)."""
+        return self.bundle.controls
+
+    def control_args(self) -> tuple:
+        """:func:`~jsbsim_wake.sim.step_kernel.control_step`'s arguments from ``role_code`` to ``controls``."""
+        b = self.bundle
+        return (*self.tables.kernel_args(), b.leader_index, b.gains, b.trim, b.state, b.commands,
+                self.phases, self.prev_phases, b.controls)
 
     def relative_rate_mps(self, i: int, leader: int) -> np.ndarray:
         """Rate of aircraft i's position relative to its leader, leader heading frame, m/s."""
-        rows = self._tel.aircraft
-        return np.array(relative_rate_mps(rows[i], rows[leader]))
+        return np.array(relative_rate_mps(self._tel.aircraft, i, leader))

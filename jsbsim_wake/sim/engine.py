@@ -198,7 +198,7 @@ class CoSimulation:
         raw_from_reads(io.reads, io.read_map, self.raw)
 
     def write_all(self, controls: np.ndarray) -> None:
-        """Every aircraft's controls (n, 4; columns CTRL), effective wind and wake rates."""
+        """Every aircraft's controls (n, 4; columns CTL), effective wind and wake rates."""
         io = self.io
         pack_controls(controls, io.write_map, io.writes)
         pack_wake(self.gust_ned_fps, self.rates_eff, io.write_map, io.writes)

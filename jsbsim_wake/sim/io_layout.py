@@ -5,7 +5,7 @@ getters into one flat buffer (``reads``), and writes every aircraft's
 controls and wake with one loop over cached setters from one flat buffer
 (``writes``).  The compiled kernels below map between those buffers and the
 named rows (:class:`~jsbsim_wake.sim.bridge.RAW`; controls
-:class:`~jsbsim_wake.sim.observation.CTRL`), so that no per-aircraft Python
+:class:`~jsbsim_wake.sim.observation.CTL`), so that no per-aircraft Python
 runs in the hot loop.
 
 Per aircraft, ``reads`` holds the RAW columns up to the throttle, then
@@ -23,7 +23,7 @@ import numpy as np
 from numba import njit
 
 from jsbsim_wake.sim.bridge import RAW
-from jsbsim_wake.sim.observation import CTRL
+from jsbsim_wake.control.layout import CTL
 
 
 class READ(IntEnum):
@@ -94,14 +94,14 @@ def raw_from_reads(reads, read_map, raw):
 
 @njit(cache=True)
 def pack_controls(controls, write_map, writes):
-    """Controls rows (n, 4; columns CTRL) into the flat writes; every engine gets the throttle."""
+    """Controls rows (n, 4; columns CTL) into the flat writes; every engine gets the throttle."""
     for i in range(controls.shape[0]):
         s = write_map[i, WRITE.START]
-        writes[s] = controls[i, CTRL.AILERON]
-        writes[s + 1] = controls[i, CTRL.ELEVATOR]
-        writes[s + 2] = controls[i, CTRL.RUDDER]
+        writes[s] = controls[i, CTL.AILERON]
+        writes[s + 1] = controls[i, CTL.ELEVATOR]
+        writes[s + 2] = controls[i, CTL.RUDDER]
         for e in range(write_map[i, WRITE.N_ENGINES]):
-            writes[s + 3 + e] = controls[i, CTRL.THROTTLE]
+            writes[s + 3 + e] = controls[i, CTL.THROTTLE]
 
 
 @njit(cache=True)

@@ -36,7 +36,7 @@ import numpy as np
 
 from jsbsim_wake.mavlink.params import ParamChange, ParamSpec
 from jsbsim_wake.scenario import Role, Scenario
-from jsbsim_wake.sim.script import LeaderScript, TrailerScript
+from jsbsim_wake.sim.script import ScriptTables, TrailerScript
 from jsbsim_wake.sim.telemetry import AC, Telemetry
 
 TRAILER_AXES = ("SK_X_M", "SK_Y_M", "SK_Z_M")
@@ -55,10 +55,12 @@ class LiveParameters:
 
     writable = True
 
-    def __init__(self, scenario: Scenario, telemetry: Telemetry, leader_script: LeaderScript,
+    def __init__(self, scenario: Scenario, telemetry: Telemetry, tables: ScriptTables,
                  trailer_scripts: Mapping[str, TrailerScript], leader_altitude_m: float) -> None:
         self._telemetry = telemetry
-        self._leader = leader_script
+        self._tables = tables
+        self._lead_index = next(i for i, a in enumerate(scenario.aircraft) if a.role is Role.LEADER)
+        self._leader = tables.leader_scripts[self._lead_index]
         self._trailers = dict(trailer_scripts)
         self._names = tuple(a.name for a in scenario.aircraft)
         self._ramp_mps = scenario.limits.live_ramp_mps
@@ -103,18 +105,19 @@ class LiveParameters:
             to_m = np.array(script.target_m(t_s), float)
             to_m[axis] = change.value
             ramp_s = float(np.linalg.norm(to_m - here)) / self._ramp_mps
-            script.append_move(t_s, to_m, ramp_s)
+            script.insert_move(t_s, to_m, ramp_s)
             return (f"{change.aircraft}: ground station set {change.name} {change.previous:.3f} -> "
                     f"{change.value:.3f} m; offset to [{to_m[0]:.3f}, {to_m[1]:.3f}, {to_m[2]:.3f}] m "
                     f"over {ramp_s:.2f} s")
+        change_leader, lead = self._tables.change_leader, self._lead_index
         if change.name == LEADER_TAS:
-            self._leader.append_change(t_s, airspeed_mps=change.value)
+            change_leader(lead, t_s, airspeed_mps=change.value)
             unit = "m/s"
         elif change.name == LEADER_ALT:
-            self._leader.append_change(t_s, altitude_m=change.value)
+            change_leader(lead, t_s, altitude_m=change.value)
             unit = "m"
         else:
-            self._leader.append_change(t_s, heading_rad=math.radians(change.value % 360.0))
+            change_leader(lead, t_s, heading_rad=math.radians(change.value % 360.0))
             unit = "deg"
         return (f"{change.aircraft}: ground station set {change.name} {change.previous:.3f} -> "
                 f"{change.value:.3f} {unit}")

@@ -39,14 +39,16 @@ from jsbsim_wake.jsbsim_io.loader import find_model
 from jsbsim_wake.jsbsim_io.properties import P
 from jsbsim_wake.mavlink.params import ParamChange
 from jsbsim_wake.record.metadata import LogLevel
-from jsbsim_wake.scenario import Role, Scenario, Turbulence
+from jsbsim_wake.scenario import Role, Scenario, Turbulence, WakeMode
 from jsbsim_wake.sim.autopilots import BuiltinAutopilots
 from jsbsim_wake.sim.controllers import ControllerContext, load_factory
 from jsbsim_wake.sim.engine import AircraftSetup, CoSimulation
+from jsbsim_wake.sim.io_layout import pack_controls
 from jsbsim_wake.sim.live_params import LiveParameters
 from jsbsim_wake.sim.observation import N_CTRL
 from jsbsim_wake.sim.run_summary import RunOptions, RunStats, RunSummary, model_text
-from jsbsim_wake.sim.script import LeaderScript, TrailerScript
+from jsbsim_wake.sim.script import ScriptTables, TrailerScript
+from jsbsim_wake.sim.step_kernel import control_step, sense_straight
 from jsbsim_wake.sim.telemetry import AC
 
 #: Checks other than NaN (limits, the progress callback) run at this fraction of the steps.
@@ -109,7 +111,7 @@ class StepLoop:
             self._stream = options.stream.open_streamer(self.sim.telemetry, self.scenario_sysids,
                                                         self.live_parameters)
         n = len(scenario.aircraft)
-        #: the built-in autopilots' controls of the step being sensed, (n, N_CTRL), columns CTRL
+        #: the built-in autopilots' controls of the step being sensed, (n, N_CTRL), columns CTL
         self.builtin_controls = np.zeros((n, N_CTRL))
         self._controls = np.zeros((n, N_CTRL))
         self.steps = 0
@@ -142,15 +144,16 @@ class StepLoop:
         spans = {a.name: a.geometry.get("span_m", P.SPAN_FT.to_si(v.fdm[P.SPAN_FT.name]))
                  for a, v in zip(sc.aircraft, self.sim.vehicles)}
         positions: dict[str, np.ndarray] = {lead.name: np.array([0.0, 0.0, sc.origin_alt_m - alt0])}
-        self.trailer_scripts: dict[str, TrailerScript] = {}
+        self.script_tables = ScriptTables.build(
+            sc.aircraft, {a.name: spans[a.leader] for a in sc.aircraft if a.leader}, lead.airspeed_mps, alt0)
+        self.trailer_scripts: dict[str, TrailerScript] = {
+            a.name: TrailerScript(self.script_tables, i) for i, a in enumerate(sc.aircraft) if a.leader}
 
         def place(name: str) -> np.ndarray:
             if name in positions:
                 return positions[name]
             cfg = by_name[name]
-            script = TrailerScript.build(cfg, spans[cfg.leader])
-            self.trailer_scripts[name] = script
-            off = script.offsets_m[0]
+            off = self.trailer_scripts[name].offsets_m[0]
             base = place(cfg.leader)
             c, s = math.cos(heading), math.sin(heading)
             positions[name] = base + np.array([-c * off[0] - s * off[1], -s * off[0] + c * off[1], off[2]])
@@ -160,11 +163,11 @@ class StepLoop:
             place(a.name)
         self.sim.setups = tuple(replace(st, position_ned_m=tuple(positions[st.name]))  # type: ignore[arg-type]
                                 for st in self.sim.setups)
-        self.leader_script = LeaderScript.build(lead, lead.airspeed_mps, alt0)
         self.lead_index = sc.index(lead.name)
+        self.leader_script = self.script_tables.leader_scripts[self.lead_index]
         self.spans_m = spans
         # what ground stations see and set (PARAM_*); changes arrive through the streamer's queue
-        self.live_parameters = LiveParameters(sc, self.sim.telemetry, self.leader_script,
+        self.live_parameters = LiveParameters(sc, self.sim.telemetry, self.script_tables,
                                               self.trailer_scripts, alt0)
 
     def _open_outputs(self) -> None:
@@ -228,8 +231,10 @@ class StepLoop:
         if sc.atmosphere.jsbsim_turbulence is not Turbulence.NONE:
             sim.set_turbulence(sc.atmosphere.jsbsim_turbulence.jsbsim_code, sc.atmosphere.turbulence_severity,
                                sc.atmosphere.turbulence_wind_20ft_mps, sc.atmosphere.seed)
-        self.autopilots = BuiltinAutopilots(sc, self.gains, self.trims, self.leader_script,
-                                            self.trailer_scripts, sim.telemetry)
+        self.autopilots = BuiltinAutopilots(sc, self.gains, self.trims, self.script_tables,
+                                            sim.telemetry, sim._leader_index)
+        self.builtin_controls = self.autopilots.controls
+        self._build_kernel_args()
         try:
             for i, factory in self._factories.items():
                 a = sc.aircraft[i]
@@ -244,7 +249,6 @@ class StepLoop:
             from jsbsim_wake.mavlink import Pacer
             self._pacer = Pacer(self.options.speed)
         self._init_speed = np.array([t.airspeed_mps for t in self.trims.values()])
-        self._phases = [-1] * len(sc.aircraft)
         self._wall0 = time.perf_counter()       # the real-time factor is that of the stepping loop
         return self._guarded(self._sense)
 
@@ -279,7 +283,7 @@ class StepLoop:
         return self.steps * self.scenario.dt_s
 
     def act(self, overrides: Mapping[int, np.ndarray] | None = None) -> None:
-        """Fly the sensed step: ``overrides`` maps aircraft index -> controls row (columns CTRL).
+        """Fly the sensed step: ``overrides`` maps aircraft index -> controls row (columns CTL).
 
         Aircraft without an override are flown by their scenario controller,
         if they have one, else by the built-in autopilot.  Then the next step
@@ -307,16 +311,43 @@ class StepLoop:
             self._stop(f"error: {type(exc).__name__}: {exc}", False)
         return False
 
+    def _build_kernel_args(self) -> None:
+        sim, tel, io = self.sim, self.sim.telemetry, self.sim.io
+        ctl = self.autopilots.control_args()
+        tail = (*ctl, io.write_map, io.writes)
+        self._getters = io.getters
+        self._reads = io.reads
+        if sim.wake_mode is WakeMode.STRAIGHT:
+            self._sense_head = (
+                io.reads, io.read_map, sim.raw, sim.origin_ecef_m, sim.R_ned0_from_ecef, sim._tips,
+                sim._span_eff, sim._segments, sim._w_alpha, sim._w_beta, sim._lengths, sim.model.rate_terms,
+                sim._code, sim._k, sim._nu, sim.wake, tel.filament_length_m, sim.gust_ned_fps,
+                sim.rates_eff, tel.aircraft, tel.pairs, tel.filaments_ned_m)
+            self._sense_tail = tail
+        else:
+            self._sense_head = None
+            self._control_tail = (*tail, sim.gust_ned_fps, sim.rates_eff)
+
     def _sense(self) -> None:
-        sim = self.sim
         t = self.steps * self.scenario.dt_s
-        sim.read_states()
-        sim.couple()
-        phases = self.autopilots.sense(t, self.builtin_controls)
-        rec = self._recorder
-        for i, phase in enumerate(phases):
-            if phase != self._phases[i]:
-                self._phases[i] = phase
+        dt = self.scenario.dt_s
+        if self._sense_head is not None:
+            self._reads[:] = [g() for g in self._getters]
+            changed = sense_straight(*self._sense_head, t, dt, *self._sense_tail)
+        else:
+            sim = self.sim
+            sim.read_states()
+            sim.couple()
+            changed = control_step(t, dt, sim.telemetry.aircraft, *self._control_tail)
+        if changed:
+            self._phase_events(t)
+
+    def _phase_events(self, t: float) -> None:
+        ap, rec, sim = self.autopilots, self._recorder, self.sim
+        for i in range(len(ap.phases)):
+            phase = int(ap.phases[i])
+            if phase != ap.prev_phases[i]:
+                ap.prev_phases[i] = phase
                 if rec is not None and self.steps > 0:
                     v = sim.vehicles[i]
                     names = (self.trailer_scripts[v.name].phase_names if v.name in self.trailer_scripts
@@ -326,7 +357,6 @@ class StepLoop:
     def _act(self, overrides: Mapping[int, np.ndarray] | None) -> None:
         sim, tel = self.sim, self.sim.telemetry
         t = self.steps * self.scenario.dt_s
-        controls = self.builtin_controls
         if overrides or self._controllers:
             controls = self._controls
             controls[:] = self.builtin_controls
@@ -339,6 +369,7 @@ class StepLoop:
             if overrides:
                 for i, row in overrides.items():
                     controls[i] = row
+            pack_controls(controls, sim.io.write_map, sim.io.writes)
         if self._recorder is not None:
             self._recorder.record(tel)
         if self._stream is not None:
@@ -351,7 +382,8 @@ class StepLoop:
             self._check_limits(t)
             if self._progress is not None:
                 self._progress(t, self.duration_s)
-        sim.write_all(controls)
+        for setter, value in zip(sim.io.setters, sim.io.writes.tolist()):
+            setter(value)
         for v in sim.vehicles:
             if not v.run():
                 raise RunFault(f"JSBSim stopped aircraft {v.name!r}", t)

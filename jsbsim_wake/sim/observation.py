@@ -18,10 +18,10 @@ Frames:
 from __future__ import annotations
 
 import math
-from enum import IntEnum
 
 import numpy as np
 
+from jsbsim_wake.control.layout import CTL
 from jsbsim_wake.control.signals import Controls
 from jsbsim_wake.sim.telemetry import AC
 
@@ -29,16 +29,7 @@ _NAN3 = np.full(3, np.nan)
 _NAN3.flags.writeable = False
 
 
-class CTRL(IntEnum):
-    """Columns of a controls row: normalised commands, as :class:`Controls`."""
-
-    AILERON = 0
-    ELEVATOR = 1
-    RUDDER = 2
-    THROTTLE = 3
-
-
-N_CTRL = len(CTRL)
+N_CTRL = len(CTL)
 
 
 class Observation:
@@ -178,8 +169,8 @@ class Observation:
     def builtin_controls(self) -> Controls:
         """What the built-in autopilot commands at this step (for residual controllers)."""
         b = self._builtin
-        return Controls(float(b[CTRL.AILERON]), float(b[CTRL.ELEVATOR]), float(b[CTRL.RUDDER]),
-                        float(b[CTRL.THROTTLE]))
+        return Controls(float(b[CTL.AILERON]), float(b[CTL.ELEVATOR]), float(b[CTL.RUDDER]),
+                        float(b[CTL.THROTTLE]))
 
     @property
     def builtin_controls_array(self) -> np.ndarray:

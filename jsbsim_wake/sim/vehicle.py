@@ -8,7 +8,6 @@ one flat loop per step.
 
 from __future__ import annotations
 
-import math
 from dataclasses import dataclass
 
 
