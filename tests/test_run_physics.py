@@ -17,7 +17,8 @@ import pytest
 from jsbsim_wake.physics.coupling import CouplingModel
 from jsbsim_wake.scenario import bundled_scenarios, parse_scenario
 from jsbsim_wake.sim.engine import AircraftSetup, CoSimulation
-from jsbsim_wake.sim.run import RunOptions, Runner
+from jsbsim_wake.sim.loop import StepLoop
+from jsbsim_wake.sim.run import RunOptions
 from jsbsim_wake.sim.telemetry import AC
 
 B = 0.8796
@@ -36,33 +37,18 @@ def _hold_scenario(base: str, start: list[float], duration_s: float, unit: str |
     return parse_scenario(doc, name=f"{base}-hold")
 
 
-class _Probe:
-    """Collects trailer rows after a settling time (wraps the recorder slot)."""
-
-    def __init__(self, runner: Runner, after_s: float) -> None:
-        self.rows = []
-        self.after_s = after_s
-        self.tel = runner.sim.telemetry
-
-    def record(self, tel) -> None:
-        if tel.aircraft[1, AC.T_S] >= self.after_s:
-            self.rows.append(tel.aircraft[1].copy())
-
-    def event(self, *a) -> None:
-        pass
-
-    def finish(self, reason: str) -> None:
-        pass
-
-
 def _fly(scenario, wake: bool, after_s: float) -> np.ndarray:
-    runner = Runner(scenario, RunOptions(wake=wake))
-    probe = _Probe(runner, after_s)
-    runner._recorder = probe            # collect rows through the recorder's slot
-    runner._open_outputs = lambda: None
-    summary = runner.run()
-    assert summary.ok, summary.reason
-    return np.array(probe.rows)
+    """The trailer's telemetry rows from ``after_s`` on, stepping the run's own loop."""
+    loop = StepLoop(scenario, RunOptions(wake=wake))
+    assert loop.start(), loop.reason
+    rows = []
+    while not loop.done:
+        row = loop.sim.telemetry.aircraft[1]
+        if row[AC.T_S] >= after_s:
+            rows.append(row.copy())
+        loop.act()
+    assert loop.ok, loop.reason
+    return np.array(rows)
 
 
 @pytest.mark.parametrize("y_over_b", [0.9, 1.0])
