@@ -127,11 +127,12 @@ def steps(tel: Telemetry, seconds: float) -> Iterator[int]:
         yield step
 
 
-def record(path: str, seconds: float, n_trailers: int = 1, record_rate_hz: float | None = None) -> Telemetry:
+def record(path: str, seconds: float, n_trailers: int = 1, record_rate_hz: float | None = None,
+           visual_rate_hz: float | None = None) -> Telemetry:
     """Record a synthetic run in this process; returns the Telemetry (holding the last step)."""
     tel = make_telemetry(n_trailers)
     with Recorder.open(path, telemetry=tel, metadata=make_metadata(tel), dt_s=DT_S,
-                       record_rate_hz=record_rate_hz) as rec:
+                       record_rate_hz=record_rate_hz, visual_rate_hz=visual_rate_hz) as rec:
         last_phase = -1
         for _ in steps(tel, seconds):
             rec.record(tel)

@@ -5,6 +5,8 @@ Data topics (CDR) must be byte-identical; JSON topics equal field by field.
 
 from __future__ import annotations
 
+import dataclasses
+
 import json
 import math
 import struct
@@ -118,14 +120,15 @@ def assert_same(a: Any, b: Any, exact: bool, where: str) -> None:
         assert a == b, f"{where}: {a!r} vs {b!r}"
 
 
-@pytest.mark.parametrize("seed", [1, 2, 3])
-def test_compiled_encoder_equals_template_encoder_field_by_field(seed: int) -> None:
+@pytest.mark.parametrize(("seed", "visual_every", "row0"), [(1, 1, 0), (2, 1, 0), (3, 1, 0), (4, 4, 0), (5, 3, 7)])
+def test_compiled_encoder_equals_template_encoder_field_by_field(seed: int, visual_every: int, row0: int) -> None:
     rows = 40
+    layout = dataclasses.replace(LAYOUT, visual_every=visual_every)
     aircraft, pairs, filaments = random_block(np.random.default_rng(seed), rows)
-    block = FastBlockEncoder(LAYOUT, CHANNELS).encode(aircraft, pairs, filaments)
+    block = FastBlockEncoder(layout, CHANNELS).encode(aircraft, pairs, filaments, row0=row0)
     assert block is not None
     fast = fast_messages(block)
-    template = BlockEncoder(LAYOUT).encode(aircraft, pairs, filaments)
+    template = BlockEncoder(layout).encode(aircraft, pairs, filaments, row0=row0)
     assert [(c, t) for c, t, _ in fast] == [(CHANNELS[topic], t) for topic, t, _ in template]
     for (channel, t_ns, body), (topic, _, expected) in zip(fast, template):
         if channel in DATA_CHANNELS:
@@ -138,9 +141,15 @@ def test_compiled_encoder_equals_template_encoder_field_by_field(seed: int) -> N
         values = np.frombuffer(message, dtype="<f8", offset=12)
         wanted = aircraft[r, 0, [int(c) for c in STATE_COLUMNS]]
         assert values.view(np.uint64).tolist() == wanted.view(np.uint64).tolist()
-    # the aircraft shapes come once, with the first row; the filaments every row
-    counts = {topic: sum(1 for c, _, _ in fast if c == CHANNELS[topic]) for topic in (AIRCRAFT_SCENE_TOPIC, SCENE_TOPIC)}
-    assert counts == {AIRCRAFT_SCENE_TOPIC: 1, SCENE_TOPIC: rows}
+    # the aircraft shapes come once, with the first row; the filaments on the visual rows (run row index
+    # row0 + r a multiple of visual_every); the state every row
+    counts = {topic: sum(1 for c, _, _ in fast if c == CHANNELS[topic])
+              for topic in (AIRCRAFT_SCENE_TOPIC, SCENE_TOPIC, "/aircraft/lead/state")}
+    visual = [r for r in range(rows) if (row0 + r) % visual_every == 0]
+    assert counts == {AIRCRAFT_SCENE_TOPIC: 1, SCENE_TOPIC: len(visual), "/aircraft/lead/state": rows}
+    scene_times = [t for c, t, _ in fast if c == CHANNELS[SCENE_TOPIC]]
+    state_times = [t for c, t, _ in fast if c == CHANNELS["/aircraft/lead/state"]]
+    assert scene_times == [state_times[r] for r in visual]
 
 
 EXTREMES = [1e-250, -3e250, 5e-324, 1.7976931348623157e308, math.inf]
@@ -159,15 +168,16 @@ def test_a_position_outside_the_fixed_decimal_range_takes_the_exact_path(tmp_pat
     aircraft[1, 2, AC.N_M] = 1e40  # /tf prints 4 decimals: 1e44 is beyond 2**52
     assert FastBlockEncoder(LAYOUT, CHANNELS).encode(aircraft, pairs, filaments) is None
     # end to end: the writer falls back to the template encoder for that block and every value reads back exactly
+    # (step 4 carries the visual topics at the default 30 Hz, so /tf has to print the position)
     path = tmp_path / "extreme.mcap"
     tel = syn.make_telemetry(1)
     with Recorder.open(path, telemetry=tel, metadata=syn.make_metadata(tel), dt_s=syn.DT_S) as rec:
         for step in syn.steps(tel, 0.1):
-            tel.aircraft[1, AC.THRUST_N] = extreme if step == 5 else float(step)
-            if step == 5:
+            tel.aircraft[1, AC.THRUST_N] = extreme if step == 4 else float(step)
+            if step == 4:
                 tel.aircraft[1, AC.N_M] = 1e40
             rec.record(tel)
     run = load_run(path)
     wing = run.topic("wing1", AircraftTopic.STATE)
-    assert wing["thrust_n"][5] == extreme and wing["thrust_n"][4] == 4.0 and len(wing["thrust_n"]) == 13
-    assert wing["n_m"][5] == 1e40 and run.counts["/tf"] == 2 * 13
+    assert wing["thrust_n"][4] == extreme and wing["thrust_n"][5] == 5.0 and len(wing["thrust_n"]) == 13
+    assert wing["n_m"][4] == 1e40 and run.counts["/tf"] == 2 * 4  # rows 0, 4, 8, 12

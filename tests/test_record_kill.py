@@ -7,13 +7,17 @@ import os
 import signal
 import subprocess
 import sys
+import threading
 import time
 from pathlib import Path
 
 import numpy as np
 
+import pytest
+
 import synthetic_run as syn
-from jsbsim_wake.record import ReadMode, Recorder, load_run
+from jsbsim_wake.errors import RunFault
+from jsbsim_wake.record import BackPressure, ReadMode, Recorder, WriterProcess, load_run
 from jsbsim_wake.record.topics import LOST_PARENT_REASON, AircraftTopic
 from jsbsim_wake.sim.telemetry import AC
 
@@ -100,3 +104,102 @@ def test_writer_ignores_sigint(tmp_path: Path) -> None:
     run = load_run(path, ReadMode.SEEKING)
     assert run.complete and run.status == "completed"
     assert run.counts["/aircraft/wing1/state"] == 241
+
+
+def test_the_loop_does_not_wait_for_a_stopped_writer_until_the_queue_is_full(tmp_path: Path) -> None:
+    path = tmp_path / "stopped.mcap"
+    tel = syn.make_telemetry(1)
+    steps = syn.steps(tel, 40.0)
+    rows = 0
+
+    def record_block() -> None:
+        nonlocal rows
+        for _ in range(120):
+            next(steps)
+            rec.record(tel)
+            rows += 1
+
+    rec = Recorder.open(path, telemetry=tel, metadata=syn.make_metadata(tel), dt_s=syn.DT_S, max_queued_blocks=3)
+    record_block()
+    rec.sync()  # the writer is up and reading
+    pid = rec.writer_pid
+    os.kill(pid, signal.SIGSTOP)
+    watchdog = threading.Timer(60.0, os.kill, (pid, signal.SIGCONT))  # never leave it stopped
+    watchdog.start()
+    try:
+        # first the pipe fills, then the queue: no hand-off waits (a wait would last until the watchdog)
+        blocks = 0
+        while rec.queued_blocks < rec.max_queued_blocks:
+            record_block()
+            blocks += 1
+            assert blocks < 100, "the pipe never filled"
+        assert rec.backpressure == BackPressure(0, 0.0)
+        assert blocks > rec.max_queued_blocks  # the pipe itself took some blocks first
+        # one more block and every buffer is queued: that hand-off waits until the writer runs again
+        threading.Timer(0.5, os.kill, (pid, signal.SIGCONT)).start()
+        record_block()
+        assert rec.backpressure.waits == 1 and rec.backpressure.seconds >= 0.45
+    finally:
+        os.kill(pid, signal.SIGCONT)
+        watchdog.cancel()
+    record_block()
+    rec.finish("completed")
+    assert rec.backpressure.waits == 1
+    # nothing was lost or overwritten while queued: every row, bit for bit
+    run = load_run(path, ReadMode.SEEKING)
+    assert run.complete and run.status == "completed"
+    state = run.topic("wing1", AircraftTopic.STATE)
+    assert state["t_s"].size == rows
+    np.testing.assert_array_equal(state["t_s"], np.arange(rows) * syn.DT_S)
+    for step in (0, 121, rows // 2, rows - 1):
+        syn.fill(tel, step)
+        assert state["n_m"][step] == tel.aircraft[1, AC.N_M] and state["t_s"][step] == tel.aircraft[1, AC.T_S]
+
+
+def test_a_killed_writer_is_a_run_fault_and_the_flushed_seconds_are_kept(tmp_path: Path) -> None:
+    path = tmp_path / "writer_killed.mcap"
+    tel = syn.make_telemetry(1)
+    steps = syn.steps(tel, 30.0)
+    rec = Recorder.open(path, telemetry=tel, metadata=syn.make_metadata(tel), dt_s=syn.DT_S)
+    for _ in range(int(round(SYNC_AT_S / syn.DT_S)) + 1):
+        next(steps)
+        rec.record(tel)
+    rec.sync()
+    os.kill(rec.writer_pid, signal.SIGKILL)
+    wait_gone(rec.writer_pid)
+    with pytest.raises(RunFault, match="writer process for .*writer_killed.mcap died"):
+        for _ in steps:
+            rec.record(tel)
+    with pytest.raises(RunFault, match="died"):
+        rec.finish("completed")
+    assert rec.finished
+    assert_recovered_up_to_sync(path)
+
+
+def test_a_run_whose_writer_is_killed_stops_with_a_run_fault(tmp_path: Path) -> None:
+    from jsbsim_wake.scenario import load_scenario
+    from jsbsim_wake.sim.run import RunOptions, Runner
+
+    path = tmp_path / "run.mcap"
+    writers: list[WriterProcess] = []
+
+    def factory() -> WriterProcess:
+        writers.append(WriterProcess())
+        return writers[-1]
+
+    def kill_at_3_s(t_s: float, total_s: float) -> None:
+        if t_s >= 3.0 and writers[0].pid is None and not killed:
+            killed.append(True)
+            os.kill(pids[0], signal.SIGKILL)
+
+    killed: list[bool] = []
+    runner = Runner(load_scenario("formation"), RunOptions(duration_s=8.0, out_path=path, writer_factory=factory))
+    pids = [writers[0].pid]
+    summary = runner.run(progress=kill_at_3_s)
+    assert killed and not summary.ok
+    assert "recorder: the writer process for" in summary.reason and "died" in summary.reason
+    assert 3.0 <= summary.sim_time_s < 5.0
+    run = load_run(path)  # what the writer flushed before it was killed: whole seconds from the start
+    t_s = run.topic("lead", AircraftTopic.STATE)["t_s"]
+    assert not run.complete and t_s.size % 120 == 0 and t_s.size <= 4 * 120
+    np.testing.assert_allclose(np.diff(t_s), 1.0 / 120.0, rtol=0, atol=1e-9)  # no step missing

@@ -108,7 +108,9 @@ def test_mcap_core_reads_every_message_and_checks_every_crc(tmp_path: Path) -> N
     assert report["dataCrcOk"] and report["dataSectionCrc"] != 0
     assert report["streamed"] == report["viaIndex"] == report["statistics"] == {t: n for t, n in ours.items() if n}
     rows = int(round(2.5 / syn.DT_S)) + 1
-    assert report["statistics"]["/scene"] == rows and report["statistics"]["/scene/aircraft"] == 3
+    # the data topics every row, the visual topics every 4th (30 Hz), the aircraft shapes once per second
+    assert report["statistics"]["/aircraft/wing1/state"] == rows
+    assert report["statistics"]["/scene"] == len(range(0, rows, 4)) and report["statistics"]["/scene/aircraft"] == 3
     assert report["chunks"] == 3 and report["metadata"] == ["jsbsim_wake.run", "jsbsim_wake.status"]
     # CDR sizes by the layout rules: header 4, stamp 8, then float64s (8-aligned after the header);
     # a generator: uint32 name length, name + NUL, padding to 8, 4 float64

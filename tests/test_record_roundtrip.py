@@ -3,6 +3,8 @@
 from __future__ import annotations
 
 import json
+import math
+import re
 from pathlib import Path
 
 import numpy as np
@@ -112,7 +114,11 @@ def test_seeking_and_streaming_paths_agree(run_file: Path) -> None:
             streamed[channel.topic] = streamed.get(channel.topic, 0) + 1
     assert counts == streamed == seeking.counts
     rows = int(round(SECONDS / syn.DT_S)) + 1
-    assert counts["/aircraft/wing2/state"] == rows and counts["/tf"] == 3 * rows
+    # the data topics every step (120 Hz), the visual ones on every 4th row from the first (30 Hz by default)
+    visual_rows = len(range(0, rows, 4))
+    assert counts["/aircraft/wing2/state"] == rows and counts["/aircraft/wing2/autopilot"] == rows
+    assert counts["/tf"] == 3 * visual_rows and counts["/scene"] == visual_rows
+    assert counts["/aircraft/wing2/fix"] == visual_rows and counts["/scene/aircraft"] == 5
 
 
 def test_one_chunk_per_simulated_second(run_file: Path) -> None:
@@ -234,3 +240,41 @@ def test_a_writer_started_early_records_the_run_or_is_stopped_on_bad_input(tmp_p
         Recorder.open(tmp_path / "missing" / "x.mcap", telemetry=tel, metadata=meta, dt_s=syn.DT_S, writer=unused)
     assert process is not None and process.poll() is not None
     assert sorted(p.name for p in tmp_path.iterdir()) == ["early.mcap"]
+
+
+@pytest.mark.parametrize(("visual_rate_hz", "every"), [(120.0, 1), (40.0, 3), (1.0, 120), (None, 4)])
+def test_visual_topics_at_their_rate_data_topics_at_full_rate(tmp_path: Path, visual_rate_hz: float | None,
+                                                              every: int) -> None:
+    path = tmp_path / "visual.mcap"
+    syn.record(str(path), 2.5, n_trailers=1, visual_rate_hz=visual_rate_hz)
+    run = load_run(path)
+    rows = int(round(2.5 / syn.DT_S)) + 1
+    t_s = run.topic("wing1", AircraftTopic.STATE)["t_s"]
+    assert t_s.size == rows and run.counts["/aircraft/lead/wake"] == rows
+    assert run.counts["/tf"] == 2 * len(range(0, rows, every))
+    assert run.counts["/scene"] == run.counts["/aircraft/wing1/fix"] == len(range(0, rows, every))
+    assert run.counts["/scene/aircraft"] == 3
+    assert float(run.metadata["visual_rate_hz"]) == 120.0 / every
+    assert "/tf" in run.metadata["visual_topics"]
+    # the visual messages are those of every `every`-th step, the first one included
+    with path.open("rb") as f:
+        times: dict[str, list[int]] = {}
+        for _, channel, message in make_reader(f).iter_messages(topics=["/aircraft/wing1/state", "/tf", "/scene"]):
+            times.setdefault(channel.topic, []).append(message.log_time)
+    assert times["/scene"] == times["/aircraft/wing1/state"][::every] == times["/tf"][::2]
+
+
+@pytest.mark.parametrize(("visual_rate_hz", "record_rate_hz", "message"), [
+    (7.0, None, "visual_rate_hz: must divide the step rate 120 Hz evenly, got 7"),
+    (0.0, None, "visual_rate_hz: must be > 0"),
+    (math.nan, None, "visual_rate_hz: must be > 0"),
+    (240.0, None, "visual_rate_hz: must be > 0 and <= the step rate 120 Hz, got 240"),
+    (30.0, 40.0, "visual_rate_hz: must divide the recording rate 40 Hz evenly, got 30"),
+])
+def test_a_bad_visual_rate_is_refused_before_anything_is_written(tmp_path: Path, visual_rate_hz: float,
+                                                                 record_rate_hz: float | None, message: str) -> None:
+    tel = syn.make_telemetry(1)
+    with pytest.raises(InputError, match=re.escape(message)):
+        Recorder.open(tmp_path / "x.mcap", telemetry=tel, metadata=syn.make_metadata(tel), dt_s=syn.DT_S,
+                      record_rate_hz=record_rate_hz, visual_rate_hz=visual_rate_hz)
+    assert not (tmp_path / "x.mcap").exists()

@@ -64,8 +64,8 @@ def test_scene_draws_aircraft_and_filaments(run_file: Path) -> None:
     assert lead["lifetime"] == {"sec": 0, "nsec": 0}
     wing_span = max(c["size"]["y"] for c in lead["cubes"])
     assert wing_span == pytest.approx(syn.SPAN_M)
-    # the filaments (world frame) every step
-    assert len(lines) == int(round(1.5 / syn.DT_S)) + 1
+    # the filaments (world frame) at the visual rate, 30 Hz by default: every 4th step from the first
+    assert [t - start_ns for t, _ in lines] == [round(k * 4 * syn.DT_S * 1e9) for k in range(46)]
     scene = lines[0][1]
     assert [e["id"] for e in scene["entities"]] == ["lead/wake", "wing1/wake", "wing2/wake"]
     assert scene["entities"][0]["frame_id"] == "world" and not scene["entities"][0]["frame_locked"]

@@ -4,7 +4,9 @@ Each subcommand lives in its own module of this package and exposes
 ``register(subparsers)``, which adds its parser and sets ``func`` to a
 callable ``(args) -> int``.  :func:`main` turns every
 :class:`~jsbsim_wake.errors.InputError` into one line on stderr and exit
-status 2, with no traceback.
+status 2, with no traceback.  A ``run`` that will record gets its
+recorder's writer process started before anything else
+(:func:`jsbsim_wake.cli.run.early_writer`), as ``args.writer_factory``.
 """
 
 from __future__ import annotations
@@ -13,9 +15,12 @@ import argparse
 import importlib
 import sys
 from collections.abc import Sequence
+from contextlib import nullcontext
 
 from jsbsim_wake import __version__
+from jsbsim_wake.cli.run import early_writer
 from jsbsim_wake.errors import InputError, WakeError
+from jsbsim_wake.record.process import EarlyWriter
 
 #: Subcommand modules, in the order ``--help`` lists them.
 SUBCOMMANDS: tuple[str, ...] = (
@@ -51,8 +56,19 @@ def build_parser() -> argparse.ArgumentParser:
 
 
 def main(argv: Sequence[str] | None = None) -> int:
+    argv = list(sys.argv[1:] if argv is None else argv)
+    # A command that will record starts the recorder's writer process before anything heavy is imported
+    # (building the parser already imports numpy; running, numba and jsbsim), so that the writer's start-up
+    # overlaps all of it.  It is stopped on the way out if the command did not take it.
+    with early_writer(argv) or nullcontext() as writers:
+        return _dispatch(argv, writers)
+
+
+def _dispatch(argv: list[str], writers: EarlyWriter | None) -> int:
+    """Parse and run one command; ``writers`` (``args.writer_factory``) gives an early-started writer."""
     parser = build_parser()
     args = parser.parse_args(argv)
+    args.writer_factory = writers
     try:
         return int(args.func(args) or 0)
     except InputError as exc:

@@ -4,7 +4,33 @@ from __future__ import annotations
 
 import argparse
 import sys
+from collections.abc import Sequence
 from pathlib import Path
+
+from jsbsim_wake.record.process import EarlyWriter
+
+
+def will_record(argv: Sequence[str]) -> bool:
+    """Whether the command line ``argv`` (without the program name) is a ``run`` that records.
+
+    Decided before parsing, which needs the heavy imports this serves to
+    overlap; a wrong guess costs time only (an unused writer is stopped, a
+    missing one is started by the run itself).  argparse takes unique
+    prefixes of long options, so ``--no-rec`` is ``--no-record``.
+    """
+    if not argv or argv[0] != "run":
+        return False
+    for token in argv[1:]:
+        if token == "--":
+            break
+        if token in ("-h", "--help") or (len(token) > len("--no-") and "--no-record".startswith(token)):
+            return False
+    return True
+
+
+def early_writer(argv: Sequence[str]) -> EarlyWriter | None:
+    """The recorder's writer, started now, when ``argv`` is a recording ``run``; else None."""
+    return EarlyWriter() if will_record(argv) else None
 
 
 def _progress_printer(enabled: bool):
@@ -38,7 +64,8 @@ def run(args: argparse.Namespace) -> int:
         out = default_out_path(scenario)
         out.parent.mkdir(parents=True, exist_ok=True)
     options = RunOptions(duration_s=args.duration, wake=not args.no_wake, out_path=out,
-                         record_rate_hz=args.record_rate, stream=stream, speed=speed,
+                         record_rate_hz=args.record_rate, visual_rate_hz=args.visual_rate,
+                         writer_factory=getattr(args, "writer_factory", None), stream=stream, speed=speed,
                          verbose=args.verbose)
     runner = Runner(scenario, options)
     show = _progress_printer(sys.stderr.isatty() and not args.quiet)
@@ -71,6 +98,9 @@ def register(sub: argparse._SubParsersAction) -> None:
     p.add_argument("--out", metavar="RUN.mcap", help="recording path (default runs/<scenario>-<UTC>.mcap)")
     p.add_argument("--no-record", action="store_true", help="do not record")
     p.add_argument("--record-rate", type=float, metavar="HZ", help="decimate the recording to HZ")
+    p.add_argument("--visual-rate", type=float, metavar="HZ",
+                   help="rate of the Foxglove visual topics /tf, /scene, /aircraft/NAME/fix (default 30; "
+                        "must divide the step rate); the data topics stay at the recording rate")
     p.add_argument("--no-wake", action="store_true", help="switch the wake coupling off")
     p.add_argument("--speed", type=float, metavar="X", help="pace to X times the wall clock "
                    "(default: as fast as possible; 1 when streaming MAVLink)")

@@ -1,7 +1,9 @@
 """Recording runs to MCAP, and reading them back.
 
 The engine uses :class:`Recorder` (with :class:`RunMetadata` and
-:class:`LogLevel`, and optionally a :class:`WriterProcess` started early); analysis and the CLI use :func:`load_run`.  Names are
+:class:`LogLevel`, and a :class:`WriterProcess` started early, for example
+from an :class:`EarlyWriter` factory; :class:`BackPressure` reports how long
+it waited for the writer); analysis and the CLI use :func:`load_run`.  Names are
 imported on first use, so that the writer process, which imports submodules
 of this package, does not pay for the reader (the mcap library) at start-up.
 """
@@ -18,7 +20,9 @@ _EXPORTS = {
     "Run": "jsbsim_wake.record.reader",
     "load_run": "jsbsim_wake.record.reader",
     "Recorder": "jsbsim_wake.record.recorder",
-    "WriterProcess": "jsbsim_wake.record.recorder",
+    "WriterProcess": "jsbsim_wake.record.process",
+    "EarlyWriter": "jsbsim_wake.record.process",
+    "BackPressure": "jsbsim_wake.record.handoff",
 }
 
 __all__ = sorted(_EXPORTS)

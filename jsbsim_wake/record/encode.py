@@ -74,6 +74,12 @@ class RunLayout:
     start_time_ns: int
     spans_m: Mapping[str, float]
     phase_names: Mapping[str, tuple[str, ...]]
+    #: The visual topics (/tf, /scene, fix) carry every this-many-th recorded row (topics module: Rates).
+    visual_every: int = 1
+
+    def visual_rows(self, row0: int, rows: int) -> np.ndarray:
+        """(rows,) bool: which rows of a block whose first row is recorded row ``row0`` carry the visual topics."""
+        return (row0 + np.arange(rows)) % self.visual_every == 0
 
     @property
     def n_aircraft(self) -> int:
@@ -146,12 +152,15 @@ class BlockEncoder:
                  % (-0.3 * b, _color((1.0, 1.0, 1.0)), json.dumps(name)))
         return _entity(name, name, True, cubes=cubes, texts=texts)
 
-    def encode(self, aircraft: np.ndarray, pairs: np.ndarray, filaments_ned_m: np.ndarray) -> list[Message]:
+    def encode(self, aircraft: np.ndarray, pairs: np.ndarray, filaments_ned_m: np.ndarray,
+               row0: int = 0) -> list[Message]:
         """Messages of a block, in time order; the first row also carries the aircraft shapes.
 
         ``aircraft`` (rows, n, len(AC)), ``pairs`` (rows, n, n, len(PAIR)),
         ``filaments_ned_m`` (rows, n, 2, 2, 3): rows of
-        :class:`~jsbsim_wake.sim.telemetry.Telemetry` arrays.
+        :class:`~jsbsim_wake.sim.telemetry.Telemetry` arrays.  ``row0`` is
+        the index of the block's first row in the run: the visual topics go
+        with the rows :meth:`RunLayout.visual_rows` selects.
         """
         layout = self._layout
         n = layout.n_aircraft
@@ -176,12 +185,14 @@ class BlockEncoder:
                  for kind in (AircraftTopic.STATE, AircraftTopic.WAKE, AircraftTopic.AUTOPILOT)}
         point = '{"x":%.4f,"y":%.4f,"z":%.4f}'
         four_points = ",".join([point] * 4)
+        visual = layout.visual_rows(row0, len(log_ns)).tolist()
 
         out: list[Message] = []
         append = out.append
         for r in range(len(log_ns)):
             stamp = stamps[r]
             t_ns = log_ns[r]
+            vis = visual[r]
             for i in range(n):
                 for kind in (AircraftTopic.STATE, AircraftTopic.WAKE):
                     start, end = spans[kind][i]
@@ -192,16 +203,18 @@ class BlockEncoder:
                     k = phase[r][i]
                     append((self._topics[AircraftTopic.AUTOPILOT][i], t_ns,
                             data[r, start:end].tobytes() + (tails[k] if 0 <= k < len(tails) else unknown)))
-                if fix_ok[r][i]:
+                if vis and fix_ok[r][i]:
                     append((self._topics[AircraftTopic.FIX][i], t_ns,
                             (self._fix_tmpl[i] % (stamp, *fix_vals[r][i])).encode()))
             for i in range(n):
-                if tf_ok[r][i]:
+                if vis and tf_ok[r][i]:
                     append((TF_TOPIC, t_ns, (self._tf_tmpl[i] % (stamp, *tf_vals[r][i])).encode()))
             if r == 0:
                 entities = [self._aircraft_entity[i] % stamp for i in range(n)]
                 append((AIRCRAFT_SCENE_TOPIC, t_ns,
                         ('{"deletions":[],"entities":[%s]}' % ",".join(entities)).encode()))
+            if not vis:
+                continue
             entities = []
             for i in range(n):
                 lines = self._wake_line[i] % (four_points % tuple(fil_vals[r][i])) if fil_ok[r][i] else "[]"

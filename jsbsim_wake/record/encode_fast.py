@@ -105,7 +105,8 @@ class _Columns:
         self.fil_ok = self.fil + 12 * n
         self.phase = self.fil_ok + n
         self.first = self.phase + n  # 1 on the first row of a block (it carries the aircraft shapes), else 0
-        self.total = self.first + 1
+        self.visual = self.first + 1  # 1 on the rows that carry the visual topics, else 0
+        self.total = self.visual + 1
 
 
 class FastBlockEncoder:
@@ -154,7 +155,7 @@ class FastBlockEncoder:
                 _Item(Op.IF, cols.fil_ok + i, extra=len(lines) + 2), *lines,
                 _Item(Op.JUMP, extra=2), _lit("[]")]]))
         scene.append(_lit("]}"))
-        messages.append((channels[SCENE_TOPIC], scene, -1))
+        messages.append((channels[SCENE_TOPIC], scene, cols.visual))
         self._build_tables(messages)
 
     def _build_tables(self, messages: list[tuple[int, list[_Item], int]]) -> None:
@@ -204,7 +205,7 @@ class FastBlockEncoder:
         n = self._cols.n
         self.encode(np.zeros((1, n, len(AC))), np.zeros((1, n, n, len(PAIR))), np.zeros((1, n, 2, 2, 3)))
 
-    def _values(self, aircraft: np.ndarray, filaments_ned_m: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    def _values(self, aircraft: np.ndarray, filaments_ned_m: np.ndarray, row0: int) -> tuple[np.ndarray, np.ndarray]:
         cols = self._cols
         n = cols.n
         rows = aircraft.shape[0]
@@ -216,12 +217,15 @@ class FastBlockEncoder:
         tf[..., :3] = enu_from_ned(aircraft[:, :, AC.N_M:AC.D_M + 1])
         tf[..., 3:] = quat_enu_from_body(aircraft[:, :, AC.PHI_RAD], aircraft[:, :, AC.THETA_RAD],
                                          aircraft[:, :, AC.PSI_RAD])
-        v[:, cols.tf_ok:cols.fix] = np.isfinite(tf).all(axis=-1)
+        visual = self._layout.visual_rows(row0, rows)
+        v[:, cols.visual] = visual
+        # a transform or fix goes out on visual rows only, and only when finite (JSON has no NaN)
+        v[:, cols.tf_ok:cols.fix] = np.isfinite(tf).all(axis=-1) & visual[:, None]
         fix = v[:, cols.fix:cols.fix_ok].reshape(rows, n, 3)
         fix[..., 0] = np.degrees(aircraft[:, :, AC.LAT_RAD])
         fix[..., 1] = np.degrees(aircraft[:, :, AC.LON_RAD])
         fix[..., 2] = aircraft[:, :, AC.ALT_M]
-        v[:, cols.fix_ok:cols.fil] = np.isfinite(fix).all(axis=-1)
+        v[:, cols.fix_ok:cols.fil] = np.isfinite(fix).all(axis=-1) & visual[:, None]
         fil = enu_from_ned(filaments_ned_m.reshape(rows, n, 4, 3))
         v[:, cols.fil:cols.fil_ok] = fil.reshape(rows, -1)
         v[:, cols.fil_ok:cols.phase] = np.isfinite(fil).all(axis=(-1, -2))
@@ -230,9 +234,10 @@ class FastBlockEncoder:
         v[0, cols.first] = 1.0
         return v, log_ns
 
-    def encode(self, aircraft: np.ndarray, pairs: np.ndarray, filaments_ned_m: np.ndarray) -> EncodedBlock | None:
-        """Message records of a block (arrays as for :meth:`BlockEncoder.encode`), or None (see the module doc)."""
-        values, log_ns = self._values(aircraft, filaments_ned_m)
+    def encode(self, aircraft: np.ndarray, pairs: np.ndarray, filaments_ned_m: np.ndarray,
+               row0: int = 0) -> EncodedBlock | None:
+        """Message records of a block (arguments as for :meth:`BlockEncoder.encode`), or None (see the module doc)."""
+        values, log_ns = self._values(aircraft, filaments_ned_m, row0)
         raw = self._data.encode(aircraft, pairs, log_ns)
         rows = values.shape[0]
         need = rows * self._max_bytes_per_row

@@ -23,6 +23,16 @@ Scene
                      topic: the last aircraft message is then found however
                      many filament updates came after it (an entity replaces
                      one with the same id on the same topic only).
+
+Rates
+-----
+The data topics (``/aircraft/<name>/state``, ``/wake``, ``/autopilot``) carry
+every recorded row.  The *visual* topics (``/tf``, ``/scene``,
+``/aircraft/<name>/fix``), which only draw the scene and the map, carry
+every ``visual_every``-th recorded row (default 30 Hz; metadata
+``visual_rate_hz``), counted from the first row, so a viewer gets a smooth
+picture at a quarter of the bytes and encoding time of a 120 Hz run.
+``/scene/aircraft`` stays at one message per block (1 Hz).
 """
 
 from __future__ import annotations
@@ -36,6 +46,10 @@ TF_TOPIC = "/tf"
 SCENE_TOPIC = "/scene"
 AIRCRAFT_SCENE_TOPIC = "/scene/aircraft"
 EVENTS_TOPIC = "/events"
+
+#: What the metadata key ``visual_topics`` says (the rate is ``visual_rate_hz``).
+VISUAL_TOPICS_TEXT = ("/tf, /scene and /aircraft/<name>/fix at visual_rate_hz; /scene/aircraft once per second; "
+                      "the data topics (state, wake, autopilot) at record_rate_hz")
 
 #: MCAP metadata record names.
 RUN_METADATA_NAME = "jsbsim_wake.run"

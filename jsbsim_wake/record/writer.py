@@ -1,10 +1,16 @@
 """The writer process: turns blocks of telemetry into an MCAP file.
 
-Run as ``python -m jsbsim_wake.record.writer`` by :class:`~jsbsim_wake.record.recorder.Recorder`,
-which talks to it over stdin/stdout (:mod:`jsbsim_wake.record.protocol`).
+Started by :func:`~jsbsim_wake.record.process.start_writer` (entry point
+:func:`jsbsim_wake.record.process.writer_main`, which calls :func:`main`); the
+:class:`~jsbsim_wake.record.recorder.Recorder` talks to it over stdin/stdout
+(:mod:`jsbsim_wake.record.protocol`).  A BLOCK payload is its row count, then
+the rows, each the aircraft, pair and filament arrays of one step back to
+back (:mod:`jsbsim_wake.record.handoff`).
 It ignores SIGINT (the parent decides how a run ends and says so in FINISH);
 if its stdin reaches EOF without FINISH the parent is gone, and the file is
 finished with the status :data:`~jsbsim_wake.record.topics.LOST_PARENT_REASON`.
+On FINISH it closes the file and only then answers DONE, so the parent may
+use the file at once; the process then ends without interpreter teardown.
 
 A thread drains stdin into a bounded queue so that the parent's block
 hand-off is never held up by encoding; the bound applies back-pressure only
@@ -65,9 +71,11 @@ class McapRun:
             start_time_ns=int(hello["start_time_ns"]),
             spans_m={k: float(v) for k, v in hello["spans_m"].items()},
             phase_names={k: tuple(v) for k, v in hello["phase_names"].items()},
+            visual_every=int(hello.get("visual_every", 1)),
         )
         n = self._layout.n_aircraft
         self._shapes = ((n, len(AC)), (n, n, len(PAIR)), (n, 2, 2, 3))
+        self._row_floats = sum(int(np.prod(shape)) for shape in self._shapes)
         self._file = McapFile(stream, library=f"jsbsim-wake {__version__}")
         schema_ids = {s.value: self._file.add_schema(*_schema_record(s)) for s in SchemaName}
         self._channels = {
@@ -84,13 +92,14 @@ class McapRun:
 
     def write_block(self, payload: bytes) -> None:
         rows, data = split_rows(payload)
+        table = np.frombuffer(data, dtype=np.float64, count=rows * self._row_floats).reshape(rows, self._row_floats)
         arrays = []
-        offset = 0
+        column = 0
         for shape in self._shapes:
-            count = rows * int(np.prod(shape))
-            arrays.append(np.frombuffer(data, dtype=np.float64, count=count, offset=offset).reshape((rows, *shape)))
-            offset += count * 8
-        block = self._encoder.encode(*arrays)
+            width = int(np.prod(shape))
+            arrays.append(np.ascontiguousarray(table[:, column:column + width]).reshape((rows, *shape)))
+            column += width
+        block = self._encoder.encode(*arrays, row0=self._rows)
         if block is None:
             block = self._encode_with_templates(arrays)
         self._write_chunk(block)
@@ -101,7 +110,7 @@ class McapRun:
         if self._fallback is None:
             self._fallback = BlockEncoder(self._layout)
         records = [(self._channels[topic], t_ns, message_record(self._channels[topic], t_ns, body))
-                   for topic, t_ns, body in self._fallback.encode(*arrays)]
+                   for topic, t_ns, body in self._fallback.encode(*arrays, row0=self._rows)]
         return _as_block(records)
 
     def _write_chunk(self, block: EncodedBlock | None) -> None:
@@ -141,6 +150,7 @@ class McapRun:
         })
         self._file.finish()
         self._stream.flush()
+        self._stream.close()
 
 
 def _schema_record(name: SchemaName) -> tuple[str, str, bytes]:
@@ -194,7 +204,7 @@ def serve(stdin: BinaryIO, reply_fd: int) -> int:
     except OSError as exc:
         reply(Reply.ERROR + b" " + _one_line(exc).encode())
         return 2
-    with stream:
+    with stream:  # closed by McapRun.finish on the way out, or here on an error
         run = McapRun(stream, hello)
         reply(Reply.READY)
         frames: queue.Queue = queue.Queue(maxsize=QUEUE_BLOCKS)
@@ -219,6 +229,7 @@ def serve(stdin: BinaryIO, reply_fd: int) -> int:
 
 
 def main() -> int:
+    """Serve one run on stdin/stdout; the exit status (the caller ends the process with it)."""
     signal.signal(signal.SIGINT, signal.SIG_IGN)
     # Replies go to the original stdout; anything printed by accident goes to stderr instead.
     reply_fd = os.dup(1)
@@ -227,6 +238,3 @@ def main() -> int:
     stdin = os.fdopen(os.dup(0), "rb", buffering=1 << 20)
     return serve(stdin, reply_fd)
 
-
-if __name__ == "__main__":
-    sys.exit(main())

@@ -24,7 +24,9 @@ from jsbsim_wake.control.trim import capture_trim
 from jsbsim_wake.errors import InputError, RunFault, WakeError
 from jsbsim_wake.jsbsim_io.loader import find_model
 from jsbsim_wake.jsbsim_io.properties import P
+from jsbsim_wake.record.handoff import BackPressure
 from jsbsim_wake.record.metadata import LogLevel
+from jsbsim_wake.record.process import WriterFactory, WriterProcess
 from jsbsim_wake.scenario import Role, Scenario, Turbulence
 from jsbsim_wake.sim.engine import AircraftSetup, CoSimulation
 from jsbsim_wake.sim.script import LeaderScript, TrailerScript
@@ -40,6 +42,8 @@ class RunOptions:
     wake: bool = True
     out_path: Path | None = None        #: None: no recording
     record_rate_hz: float | None = None
+    visual_rate_hz: float | None = None  #: rate of /tf, /scene, fix; None: the recorder's default (30 Hz)
+    writer_factory: WriterFactory | None = None  #: gives the recorder's writer process (e.g. EarlyWriter); None: start one
     stream: object | None = None        #: jsbsim_wake.cli.mavlink_args.MavlinkConfig
     speed: float | None = None          #: wall-clock pacing factor; None: as fast as possible
     verbose: bool = False
@@ -59,6 +63,7 @@ class RunSummary:
     station_keeping_rms_m: dict[str, float]
     thrust_change_pct: dict[str, float]
     out_path: Path | None
+    backpressure: BackPressure | None = None  #: waits for the recorder's writer; None: not recorded
 
     @property
     def realtime_factor(self) -> float:
@@ -81,6 +86,8 @@ class RunSummary:
                          f"mean thrust {dthrust:+.1f}% against solo trim")
         if self.out_path is not None:
             lines.append(f"recorded        {self.out_path}")
+        if self.backpressure is not None:
+            lines.append(f"writer waits    {self.backpressure.waits} ({self.backpressure.seconds:.3f} s)")
         return "\n".join(lines)
 
 
@@ -120,13 +127,13 @@ class Runner:
         if options.out_path is not None:
             from jsbsim_wake.record import recorder
             recorder._check_path(Path(options.out_path))
-            recorder._decimation(scenario.dt_s, options.record_rate_hz)
+            every = recorder._decimation(scenario.dt_s, options.record_rate_hz)
+            recorder.visual_decimation(scenario.dt_s, every, options.visual_rate_hz)
         self._build()
         self._writer = None
         if options.out_path is not None:
-            # start the recorder's writer process now: its start-up overlaps the trim
-            from jsbsim_wake.record import WriterProcess
-            self._writer = WriterProcess()
+            # take the recorder's writer process now (the CLI started it first thing): its start-up overlaps the trim
+            self._writer = (options.writer_factory or WriterProcess)()
         if options.stream is not None:
             self._stream = options.stream.open_streamer(self.sim.telemetry, self.scenario_sysids)
 
@@ -186,7 +193,8 @@ class Runner:
                 extra={"dt_s": repr(sc.dt_s), "wake": "on" if opts.wake else "off",
                        **sysids_metadata(tel.names, self.sysids)})
             self._recorder = Recorder.open(opts.out_path, telemetry=tel, metadata=meta, dt_s=sc.dt_s,
-                                           record_rate_hz=opts.record_rate_hz, writer=self._writer)
+                                           record_rate_hz=opts.record_rate_hz,
+                                           visual_rate_hz=opts.visual_rate_hz, writer=self._writer)
             self._writer = None
 
     # ------------------------------------------------------------------ run
@@ -331,7 +339,8 @@ class Runner:
             peak_wake_wind_mps=stats.peak_w, peak_p_eff_rad_s=stats.peak_p,
             station_keeping_rms_m=stats.rms(self.sim.telemetry),
             thrust_change_pct=stats.thrust_change(self.sim.telemetry, solo),
-            out_path=self.options.out_path)
+            out_path=self.options.out_path,
+            backpressure=self._recorder.backpressure if self._recorder is not None else None)
 
 
 class _Stats:
