@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import json
+import os
 import signal
 import subprocess
 import sys
@@ -66,6 +67,13 @@ def test_missing_scenario_file_unwritable_out_and_bad_options(tmp_path):
     assert out.returncode == 2 and "mavlink" in out.stderr.lower()
     out = cli("run", "formation", "--record-rate", "7", "--out", str(tmp_path / "r.mcap"))
     assert out.returncode == 2 and not (tmp_path / "r.mcap").exists()
+    for args, needle in ((("--visual-rate", "7"), "visual_rate_hz: must divide the step rate 120 Hz evenly, got 7"),
+                         (("--visual-rate", "0"), "visual_rate_hz: must be > 0"),
+                         (("--visual-rate", "30", "--record-rate", "40"),
+                          "visual_rate_hz: must divide the recording rate 40 Hz evenly, got 30")):
+        out = cli("run", "formation", *args, "--out", str(tmp_path / "r.mcap"))
+        assert out.returncode == 2 and needle in out.stderr and len(out.stderr.strip().splitlines()) == 1, out.stderr
+        assert not (tmp_path / "r.mcap").exists()
 
 
 def test_a_run_records_and_summarises_without_jsbsim_chatter(tmp_path):
@@ -75,6 +83,7 @@ def test_a_run_records_and_summarises_without_jsbsim_chatter(tmp_path):
     for chatter in ("JSBSim Flight Dynamics Model", "Could not bind", "JSBSim startup"):
         assert chatter not in out.stdout + out.stderr
     assert "min separation" in out.stdout and "peak |p_eff|" in out.stdout and "real time" in out.stdout
+    assert "writer waits" in out.stdout
     info = json.loads(cli("inspect", str(rec), "--json").stdout)
     assert info["complete"] is True and info["scenario"] == "formation"
     assert info["aircraft"] == ["lead", "wing"]
@@ -141,3 +150,62 @@ def test_a_users_own_aircraft_folder(tmp_path):
     (tmp_path / "elsewhere.toml").write_text('aircraft_dir = "no-such-hangar"\n' + text)
     out = cli("run", str(tmp_path / "elsewhere.toml"), "--no-record")
     assert out.returncode == 2 and "aircraft_dir" in out.stderr and "not a directory" in out.stderr
+
+
+@pytest.mark.parametrize(("argv", "records"), [
+    (["run", "formation"], True),
+    (["run", "formation", "--out", "x.mcap", "--duration", "3"], True),
+    (["run", "formation", "--no-record"], False),
+    (["run", "--no-rec", "formation"], False),          # argparse takes a unique prefix
+    (["run", "formation", "--help"], False),
+    (["run", "--", "--no-record"], True),              # after "--" it is a scenario name
+    (["inspect", "run.mcap"], False),
+    (["--version"], False),
+    ([], False),
+])
+def test_the_cli_knows_before_parsing_whether_a_run_will_record(argv, records):
+    from jsbsim_wake.cli.run import will_record
+    assert will_record(argv) is records
+
+
+def _capture_early_writers(monkeypatch) -> list:
+    import jsbsim_wake.cli as cli_module
+    from jsbsim_wake.cli.run import early_writer
+
+    made = []
+
+    def capture(argv):
+        writers = early_writer(argv)
+        made.append((writers, writers._first.pid if writers is not None else None))
+        return writers
+
+    monkeypatch.setattr(cli_module, "early_writer", capture)
+    return made
+
+
+def test_the_writer_started_first_thing_records_the_run(tmp_path, monkeypatch, capsys):
+    from jsbsim_wake.cli import main
+    from jsbsim_wake.record import load_run
+
+    made = _capture_early_writers(monkeypatch)
+    rec = tmp_path / "early.mcap"
+    assert main(["run", "formation", "--duration", "1", "--out", str(rec), "--visual-rate", "60"]) == 0
+    (writers, pid), = made
+    assert writers is not None and writers._first is None  # the run took the process started first thing
+    run = load_run(rec)
+    rows = run.counts["/aircraft/lead/state"]
+    assert run.complete and rows == 120
+    assert run.counts["/tf"] == 2 * 60 and run.counts["/scene"] == 60 and run.counts["/scene/aircraft"] == 1
+    assert float(run.metadata["visual_rate_hz"]) == 60.0
+    assert "writer waits    0" in capsys.readouterr().out
+
+
+def test_an_early_writer_the_run_does_not_take_is_stopped(tmp_path, monkeypatch):
+    from jsbsim_wake.cli import main
+
+    made = _capture_early_writers(monkeypatch)
+    assert main(["run", str(tmp_path / "nope.toml")]) == 2
+    (writers, pid), = made
+    assert writers is not None and pid is not None and writers._first is None
+    with pytest.raises(ProcessLookupError):  # stopped and reaped, not left running
+        os.kill(pid, 0)

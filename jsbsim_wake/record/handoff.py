@@ -27,6 +27,7 @@ from __future__ import annotations
 
 import os
 import select
+import signal
 import struct
 import time
 from collections import deque
@@ -42,6 +43,7 @@ HEAD_BYTES = 16
 _HEAD_AT = HEAD_BYTES - _FRAME_HEAD.size
 #: Longest single wait for the pipe to take more, s (then the writer is checked again).
 _POLL_S = 0.25
+_SIGINT = {signal.SIGINT}
 
 
 @dataclass(frozen=True)
@@ -102,7 +104,19 @@ class PipeQueue:
         self.pump()
 
     def pump(self) -> bool:
-        """Write as much as the pipe takes now; True when nothing is left."""
+        """Write as much as the pipe takes now; True when nothing is left.
+
+        SIGINT is held back meanwhile: a KeyboardInterrupt raised between a
+        write and the bookkeeping of how much it wrote would make the next
+        write repeat or skip bytes, and the writer would read garbage.
+        """
+        previous = signal.pthread_sigmask(signal.SIG_BLOCK, _SIGINT)
+        try:
+            return self._write_pending()
+        finally:
+            signal.pthread_sigmask(signal.SIG_SETMASK, previous)
+
+    def _write_pending(self) -> bool:
         pending = self.pending
         while pending:
             head = pending[0]
