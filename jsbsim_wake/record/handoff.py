@@ -28,19 +28,16 @@ from __future__ import annotations
 import os
 import select
 import signal
-import struct
-import time
 from collections import deque
 from dataclasses import dataclass
 
 import numpy as np
 
-from jsbsim_wake.record.protocol import Frame
+from jsbsim_wake.record.protocol import BLOCK_HEAD, Frame, frame, pack_block_head
 
-_FRAME_HEAD = struct.Struct("<BII")  # frame kind, payload length, rows (the first field of a BLOCK payload)
-#: Bytes in front of a slot's rows; the frame head ends exactly there.
+#: Bytes in front of a slot's rows; the BLOCK frame's head ends exactly there.
 HEAD_BYTES = 16
-_HEAD_AT = HEAD_BYTES - _FRAME_HEAD.size
+_HEAD_AT = HEAD_BYTES - BLOCK_HEAD.size
 #: Longest single wait for the pipe to take more, s (then the writer is checked again).
 _POLL_S = 0.25
 _SIGINT = {signal.SIGINT}
@@ -72,13 +69,13 @@ class Slot:
 
     def frame(self, rows: int) -> memoryview:
         """The BLOCK frame of the first ``rows`` rows (head written now), ready for the pipe."""
-        _FRAME_HEAD.pack_into(self.buffer, _HEAD_AT, int(Frame.BLOCK), 4 + rows * self.row_bytes, rows)
+        pack_block_head(self.buffer.data, _HEAD_AT, rows, rows * self.row_bytes)
         return memoryview(self.buffer)[_HEAD_AT:HEAD_BYTES + rows * self.row_bytes]
 
 
 def small_frame(kind: Frame, payload: bytes = b"") -> memoryview:
     """A frame other than BLOCK, as one buffer."""
-    return memoryview(struct.pack("<BI", int(kind), len(payload)) + payload)
+    return memoryview(frame(kind, payload))
 
 
 class PipeQueue:

@@ -1,27 +1,29 @@
 """Framing between the recorder (parent) and its writer process (child).
 
 Parent -> child, on the child's stdin: frames of ``kind`` (1 byte) +
-``length`` (uint32, little endian) + payload.  Child -> parent, on the child's
+``length`` (uint32, little endian) + payload (the parent builds them in
+:mod:`jsbsim_wake.record.handoff`).  Child -> parent, on the child's
 stdout: one ASCII line per reply.  Reading stdin to EOF without a FINISH frame
 means the parent died.
 """
 
 from __future__ import annotations
 
-import os
 import struct
 from enum import IntEnum
 from typing import BinaryIO
 
 _HEADER = struct.Struct("<BI")
 _ROWS = struct.Struct("<I")
+#: The head of a BLOCK frame: frame head, then the row count that starts its payload.
+BLOCK_HEAD = struct.Struct("<BII")
 
 
 class Frame(IntEnum):
     """Kinds of parent -> child frames."""
 
     HELLO = 1    #: JSON: run layout, metadata record, path
-    BLOCK = 2    #: uint32 rows, then the raw float64 rows of aircraft, pairs, filaments
+    BLOCK = 2    #: uint32 rows, then the rows: each the float64 aircraft, pair and filament arrays of one step
     EVENTS = 3   #: JSON list of [t_s, level, message]
     SYNC = 4     #: empty; the child answers ``synced`` once everything before it is on disk
     FINISH = 5   #: UTF-8 finish reason
@@ -36,24 +38,14 @@ class Reply:
     DONE = b"done"
 
 
-def write_all(fd: int, data: bytes | memoryview) -> None:
-    """Write every byte to ``fd`` (a pipe write may be partial when a signal interrupts it)."""
-    view = memoryview(data).cast("B")
-    while view:
-        written = os.write(fd, view)
-        view = view[written:]
+def frame(kind: Frame, payload: bytes = b"") -> bytes:
+    """One whole frame."""
+    return _HEADER.pack(int(kind), len(payload)) + payload
 
 
-def send_frame(fd: int, kind: Frame, *payload: bytes | memoryview) -> None:
-    """Send one frame whose payload is the concatenation of ``payload``."""
-    length = sum(memoryview(p).nbytes for p in payload)
-    write_all(fd, _HEADER.pack(int(kind), length))
-    for part in payload:
-        write_all(fd, part)
-
-
-def rows_header(rows: int) -> bytes:
-    return _ROWS.pack(rows)
+def pack_block_head(buffer: bytearray | memoryview, offset: int, rows: int, rows_bytes: int) -> None:
+    """Write the head of a BLOCK frame of ``rows`` rows (``rows_bytes`` bytes of them) at ``offset``."""
+    BLOCK_HEAD.pack_into(buffer, offset, int(Frame.BLOCK), _ROWS.size + rows_bytes, rows)
 
 
 def split_rows(payload: bytes) -> tuple[int, memoryview]:

@@ -71,7 +71,7 @@ class McapRun:
             start_time_ns=int(hello["start_time_ns"]),
             spans_m={k: float(v) for k, v in hello["spans_m"].items()},
             phase_names={k: tuple(v) for k, v in hello["phase_names"].items()},
-            visual_every=int(hello.get("visual_every", 1)),
+            visual_every=int(hello["visual_every"]),
         )
         n = self._layout.n_aircraft
         self._shapes = ((n, len(AC)), (n, n, len(PAIR)), (n, 2, 2, 3))
