@@ -429,3 +429,14 @@ class Recorder:
             self._process.poll()
         else:
             self._process.wait()
+
+    def __del__(self) -> None:
+        # After its DONE the writer only has to exit (milliseconds), which finish() did not wait for:
+        # reap it here so that it leaves no zombie and subprocess has nothing to warn about.
+        process = getattr(self, "_process", None)
+        if process is not None and self._finished and process.returncode is None:
+            try:
+                process.wait(timeout=5.0)
+            except subprocess.TimeoutExpired:
+                process.kill()
+                process.wait()
