@@ -98,14 +98,15 @@ class StepLoop:
         if options.out_path is not None:
             from jsbsim_wake.record import recorder
             recorder._check_path(Path(options.out_path))
-            recorder._decimation(scenario.dt_s, options.record_rate_hz)
+            every = recorder._decimation(scenario.dt_s, options.record_rate_hz)
+            recorder.visual_decimation(scenario.dt_s, every, options.visual_rate_hz)
         self._build()
         self._writer = None
         if options.out_path is not None:
-            # the recorder's writer process starts now (or earlier, by the caller): its start-up overlaps the trim
+            # take the recorder's writer process now (the CLI started it first thing): its start-up overlaps the trim
             if writer is None:
-                from jsbsim_wake.record import WriterProcess
-                writer = WriterProcess()
+                from jsbsim_wake.record.process import WriterProcess
+                writer = (options.writer_factory or WriterProcess)()
             self._writer = writer
         if options.stream is not None:
             self._stream = options.stream.open_streamer(self.sim.telemetry, self.scenario_sysids,
@@ -185,7 +186,8 @@ class StepLoop:
                 extra={"dt_s": repr(sc.dt_s), "wake": "on" if opts.wake else "off",
                        **sysids_metadata(tel.names, self.sysids)})
             self._recorder = Recorder.open(opts.out_path, telemetry=tel, metadata=meta, dt_s=sc.dt_s,
-                                           record_rate_hz=opts.record_rate_hz, writer=self._writer)
+                                           record_rate_hz=opts.record_rate_hz,
+                                           visual_rate_hz=opts.visual_rate_hz, writer=self._writer)
             self._writer = None
 
     def _open_outputs_safely(self) -> None:
@@ -453,4 +455,5 @@ class StepLoop:
             wall_time_s=time.perf_counter() - self._wall0, steps=stats.n, min_separation_m=stats.min_sep,
             peak_wake_wind_mps=stats.peak_w, peak_p_eff_rad_s=stats.peak_p,
             station_keeping_rms_m=stats.rms(tel), thrust_change_pct=stats.thrust_change(tel, solo),
-            out_path=self.options.out_path if self._recorder is not None else None)
+            out_path=self.options.out_path if self._recorder is not None else None,
+            backpressure=self._recorder.backpressure if self._recorder is not None else None)

@@ -13,6 +13,8 @@ from pathlib import Path
 import numpy as np
 from numba import njit
 
+from jsbsim_wake.record.handoff import BackPressure
+from jsbsim_wake.record.process import WriterFactory
 from jsbsim_wake.scenario import Scenario
 from jsbsim_wake.sim.telemetry import AC
 
@@ -23,6 +25,8 @@ class RunOptions:
     wake: bool = True
     out_path: Path | None = None        #: None: no recording
     record_rate_hz: float | None = None
+    visual_rate_hz: float | None = None  #: rate of /tf, /scene, fix; None: the recorder's default (30 Hz)
+    writer_factory: WriterFactory | None = None  #: gives the recorder's writer process (e.g. EarlyWriter); None: start one
     stream: object | None = None        #: jsbsim_wake.cli.mavlink_args.MavlinkConfig
     speed: float | None = None          #: wall-clock pacing factor; None: as fast as possible
     verbose: bool = False
@@ -42,6 +46,7 @@ class RunSummary:
     station_keeping_rms_m: dict[str, float]
     thrust_change_pct: dict[str, float]
     out_path: Path | None
+    backpressure: BackPressure | None = None  #: waits for the recorder's writer; None: not recorded
 
     @property
     def realtime_factor(self) -> float:
@@ -64,6 +69,8 @@ class RunSummary:
                          f"mean thrust {dthrust:+.1f}% against solo trim")
         if self.out_path is not None:
             lines.append(f"recorded        {self.out_path}")
+        if self.backpressure is not None:
+            lines.append(f"writer waits    {self.backpressure.waits} ({self.backpressure.seconds:.3f} s)")
         return "\n".join(lines)
 
 
