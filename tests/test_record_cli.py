@@ -51,7 +51,16 @@ def test_inspect_json(run_file: Path) -> None:
     assert list(phases) == list(syn.PHASES)
     assert phases["hold"]["duration_s"] == pytest.approx(2.0)
     solo = m["change_against_solo"]["wing1"]
-    assert solo["thrust_n_solo"] == 4000.0 and solo["thrust_n_change_pct"] < 0
+    assert solo["solo"] == {"thrust_n": 4000.0, "fuel_flow_kg_s": 0.1}
+    hold = next(p for p in solo["phases"] if p["label"] == "hold")
+    # the synthetic thrust is 3850 + 20 sin t N and the fuel flow 0.095 + 0.001 sin t kg/s
+    t = np.arange(721) * syn.DT_S
+    in_hold = (t >= 2.0) & (t < 4.0)
+    assert hold["thrust_change_pct"] == pytest.approx(
+        100 * (np.mean(3850.0 + 20.0 * np.sin(t[in_hold])) / 4000.0 - 1), abs=1e-9)
+    assert hold["fuel_flow_change_pct"] == pytest.approx(
+        100 * (np.mean(0.095 + 0.001 * np.sin(t[in_hold])) / 0.1 - 1), abs=1e-9)
+    assert hold["position_rms_m"] == pytest.approx(phases["hold"]["total_m"], rel=1e-12)
 
 
 def test_inspect_text_says_na_without_solo_reference(tmp_path: Path) -> None:

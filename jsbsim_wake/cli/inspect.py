@@ -7,7 +7,8 @@ import json
 import math
 from typing import Any
 
-from jsbsim_wake.record.metrics import NOT_AVAILABLE, run_metrics
+from jsbsim_wake.metrics.solo import format_table
+from jsbsim_wake.record.metrics import NOT_AVAILABLE, phase_tables, run_metrics
 from jsbsim_wake.record.reader import Run, load_run
 
 
@@ -66,15 +67,11 @@ def _text(run: Run, doc: dict[str, Any]) -> str:
     if solo == NOT_AVAILABLE:
         lines.append(f"  thrust / fuel flow against solo: {NOT_AVAILABLE}")
     else:
-        for name, entry in solo.items():
-            parts = []
-            for key, unit in (("thrust_n", "N"), ("fuel_flow_kg_s", "kg/s")):
-                if f"{key}_solo" in entry:
-                    change = entry[f"{key}_change_pct"]
-                    parts.append(f"{key.split('_')[0]} {_fmt(entry[f'{key}_mean'], unit, 4)} vs solo "
-                                 f"{entry[f'{key}_solo']:.4g} {unit} "
-                                 f"({NOT_AVAILABLE if change is None else f'{change:+.2f} %'})")
-            lines.append(f"  against solo {name}: " + "; ".join(parts))
+        lines.append("  against solo, per phase (" + "; ".join(
+            f"{name}: thrust {e['solo']['thrust_n']:.4g} N"
+            + (f", fuel {e['solo']['fuel_flow_kg_s']:.4g} kg/s" if "fuel_flow_kg_s" in e["solo"] else "")
+            for name, e in solo.items()) + "):")
+        lines += ["    " + line for line in format_table(phase_tables(run))]
     return "\n".join(lines)
 
 

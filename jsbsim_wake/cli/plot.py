@@ -9,6 +9,7 @@ from pathlib import Path
 import numpy as np
 
 from jsbsim_wake.errors import InputError
+from jsbsim_wake.outputs import check_file
 from jsbsim_wake.record.reader import Run, load_run
 from jsbsim_wake.record.topics import AircraftTopic
 
@@ -72,10 +73,14 @@ def plot_run(run: Run, output: Path) -> None:
 def run(args: argparse.Namespace) -> int:
     if importlib.util.find_spec("matplotlib") is None:
         raise InputError("plot: matplotlib is not installed (pip install 'jsbsim-wake[plot]')")
-    output = Path(args.output)
+    output = check_file(args.output, "-o")
     if not output.parent.is_dir():
-        raise InputError(f"{output}: directory {output.parent} does not exist")
-    plot_run(load_run(args.file), output)
+        raise InputError(f"-o {output}: directory {output.parent} does not exist")
+    loaded = load_run(args.file)
+    try:
+        plot_run(loaded, output)
+    except OSError as exc:      # the check passed, the write did not (a full disk, a race)
+        raise InputError(f"-o {output}: cannot write: {exc.strerror or exc}") from None
     return 0
 
 

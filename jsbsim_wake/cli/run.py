@@ -23,6 +23,7 @@ def _progress_printer(enabled: bool):
 def run(args: argparse.Namespace) -> int:
     from jsbsim_wake.scenario import load_scenario
     from jsbsim_wake.cli.mavlink_args import mavlink_config
+    from jsbsim_wake.outputs import check_file
     from jsbsim_wake.sim.run import RunOptions, Runner, default_out_path
 
     scenario = load_scenario(args.scenario)
@@ -33,9 +34,9 @@ def run(args: argparse.Namespace) -> int:
     if args.no_record:
         out = None
     elif args.out is not None:
-        out = Path(args.out)
+        out = check_file(args.out, "--out")
     else:
-        out = default_out_path(scenario)
+        out = check_file(default_out_path(scenario), "--out")
         out.parent.mkdir(parents=True, exist_ok=True)
     options = RunOptions(duration_s=args.duration, wake=not args.no_wake, out_path=out,
                          record_rate_hz=args.record_rate, stream=stream, speed=speed,
@@ -47,7 +48,8 @@ def run(args: argparse.Namespace) -> int:
         sys.stderr.write("\n")
     if not args.quiet:
         print(summary.text())
-    if not summary.ok:
+    if not summary.ok and (args.quiet or not sys.stdout.isatty()):
+        # the summary already states the reason on a terminal; say it once
         print(f"jsbsim-wake run: stopped: {summary.reason}", file=sys.stderr)
         return 130 if summary.reason == "interrupted" else 3
     return 0

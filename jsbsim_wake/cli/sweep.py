@@ -46,13 +46,14 @@ def _wilson(k: float, n: int, z: float = 1.96) -> tuple[float, float]:
 
 def sweep(args: argparse.Namespace) -> int:
     from jsbsim_wake.errors import InputError
+    from jsbsim_wake.outputs import check_dir
     from jsbsim_wake.sweep import ExecOptions, load_sweep, run_sweep
     from jsbsim_wake.sweep.executor import default_workers
 
     if args.scheduler is not None and args.workers is not None:
         raise InputError("--workers: not with --scheduler (the cluster has its own workers)")
     spec = load_sweep(args.sweep)
-    out = Path(args.out) if args.out is not None else Path("sweeps") / spec.name
+    out = check_dir(Path(args.out) if args.out is not None else Path("sweeps") / spec.name, "--out")
     options = ExecOptions(out_dir=out, workers=default_workers() if args.workers is None else args.workers,
                           scheduler=args.scheduler, limit=args.limit,
                           progress=sys.stderr.isatty() and not args.quiet)

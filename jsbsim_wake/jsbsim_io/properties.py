@@ -33,8 +33,6 @@ if TYPE_CHECKING:  # jsbsim is only needed for type names here
     import jsbsim
 
 
-#: Avoirdupois pound (mass), kg; only fuel flow needs it, so it lives here.
-_KG_PER_LB = 0.45359237
 
 
 class Unit(enum.Enum):
@@ -50,7 +48,7 @@ class Unit(enum.Enum):
     PSF = ("lbf/ft^2", units.PA_PER_PSF)
     LBF = ("lbf", units.N_PER_LBF)
     LBF_FT = ("lbf ft", units.NM_PER_LBFFT)
-    LB_S = ("lb/s", _KG_PER_LB)
+    LB_S = ("lb/s", units.KG_PER_LB)
     S = ("s", 1.0)
     NORM = ("normalised", 1.0)
     NONE = ("1", 1.0)
@@ -139,7 +137,9 @@ class P:
     LAT_GEOD_RAD = Prop("position/lat-geod-rad", Unit.RAD, _R, "geodetic latitude")
     LON_RAD = Prop("position/long-gc-rad", Unit.RAD, _R,
                    "longitude (geocentric and geodetic longitudes are equal)")
-    ALT_SL_FT = Prop("position/h-sl-ft", Unit.FT, _R, "altitude above mean sea level")
+    ALT_SL_FT = Prop("position/h-sl-ft", Unit.FT, _R,
+                     "height above JSBSim's sea-level radius (not the WGS-84 geodetic height)")
+    GEOD_ALT_FT = Prop("position/geod-alt-ft", Unit.FT, _R, "WGS-84 geodetic height")
     ALT_AGL_FT = Prop("position/h-agl-ft", Unit.FT, _R, "height above the terrain")
     ECEF_X_FT = Prop("position/ecef-x-ft", Unit.FT, _R, "c.m. position, ECEF x")
     ECEF_Y_FT = Prop("position/ecef-y-ft", Unit.FT, _R, "c.m. position, ECEF y")
@@ -260,7 +260,10 @@ class P:
     # --- initial conditions ----------------------------------------------------
     IC_LAT_GEOD_RAD = Prop("ic/lat-geod-rad", Unit.RAD, _RW, "initial geodetic latitude")
     IC_LON_RAD = Prop("ic/long-gc-rad", Unit.RAD, _RW, "initial longitude")
-    IC_ALT_SL_FT = Prop("ic/h-sl-ft", Unit.FT, _RW, "initial altitude above MSL")
+    IC_ALT_SL_FT = Prop("ic/h-sl-ft", Unit.FT, _RW,
+                        "initial height above JSBSim's sea-level radius (not geodetic)")
+    IC_GEOD_ALT_FT = Prop("ic/geod-alt-ft", Unit.FT, _R,
+                          "initial WGS-84 geodetic height (jsbsim 1.3.3 ignores writes: read only)")
     IC_VTAS_FPS = Prop("ic/vt-fps", Unit.FT_S, _RW, "initial true airspeed")
     IC_PSI_RAD = Prop("ic/psi-true-rad", Unit.RAD, _RW, "initial true heading")
     IC_GAMMA_RAD = Prop("ic/gamma-rad", Unit.RAD, _RW, "initial flight-path angle")
@@ -277,7 +280,7 @@ def catalogue() -> tuple[Prop, ...]:
 
 #: What a co-simulation reads from every aircraft at every step.
 PER_STEP_READ: tuple[Prop, ...] = (
-    P.SIM_TIME_S, P.LAT_GEOD_RAD, P.LON_RAD, P.ALT_SL_FT,
+    P.SIM_TIME_S, P.LAT_GEOD_RAD, P.LON_RAD, P.GEOD_ALT_FT,
     P.ECEF_X_FT, P.ECEF_Y_FT, P.ECEF_Z_FT,
     P.V_NORTH_FPS, P.V_EAST_FPS, P.V_DOWN_FPS,
     P.PHI_RAD, P.THETA_RAD, P.PSI_RAD, P.P_RAD_S, P.Q_RAD_S, P.R_RAD_S,

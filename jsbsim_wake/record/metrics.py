@@ -8,6 +8,7 @@ from typing import Any
 
 import numpy as np
 
+from jsbsim_wake.metrics.solo import Series, SoloReference, WindowStats, phase_table
 from jsbsim_wake.record.reader import Run
 from jsbsim_wake.record.topics import AircraftTopic
 
@@ -86,28 +87,49 @@ def _rate_hz(run: Run) -> float:
     return rate if math.isfinite(rate) and rate > 0 else 1.0 / run.dt_s
 
 
+def series(run: Run, name: str) -> Series:
+    """The metric columns of one aircraft of a recorded run (:class:`~jsbsim_wake.metrics.solo.Series`).
+
+    The state, wake and autopilot messages of one aircraft are written at the
+    same steps; a cut-off recording is truncated to the rows every topic has.
+    """
+    state = run.topic(name, AircraftTopic.STATE)
+    wake = run.topic(name, AircraftTopic.WAKE)
+    ap = run.topic(name, AircraftTopic.AUTOPILOT)
+    n = min([len(state.get("t_s", ()))] + [len(c["t_s"]) for c in (wake, ap) if c])
+    nan = np.full(n, np.nan)
+    if ap:
+        err = np.linalg.norm(np.stack([ap[f"rel_{a}_m"][:n] - ap[f"cmd_{a}_m"][:n] for a in "xyz"], axis=-1),
+                             axis=-1)
+        phase = ap["phase"][:n].astype(float)
+    else:
+        err, phase = nan, np.full(n, -1.0)
+    wind = (np.linalg.norm(np.stack([wake[f"wind_{a}_mps"][:n] for a in "ned"], axis=-1), axis=-1)
+            if wake else nan)
+    return Series(t_s=state["t_s"][:n] if n else nan, phase=phase, thrust_n=state["thrust_n"][:n],
+                  fuel_flow_kg_s=state["fuel_flow_kg_s"][:n], position_error_m=err, wake_wind_mps=wind,
+                  p_eff_rad_s=wake["p_eff_rad_s"][:n] if wake else nan)
+
+
+def phase_tables(run: Run) -> dict[str, tuple[WindowStats, ...]]:
+    """Per aircraft, the per-phase statistics of :func:`jsbsim_wake.metrics.solo.phase_table`."""
+    dt = 1.0 / _rate_hz(run)
+    return {name: phase_table(series(run, name), SoloReference.from_dict(run.solo_reference(name)),
+                              run.phase_names(name), dt)
+            for name in run.names}
+
+
 def change_against_solo(run: Run) -> dict[str, Any] | str:
-    """Mean thrust and fuel flow of each aircraft with a solo reference, and the change (%) against it.
+    """Per aircraft with a solo reference, per phase: mean thrust and fuel flow and the change (%).
 
     "n/a" when the metadata holds no solo reference.
     """
     out: dict[str, Any] = {}
-    for name in run.names:
-        reference = run.solo_reference(name)
-        if not reference:
+    for name, table in phase_tables(run).items():
+        reference = SoloReference.from_dict(run.solo_reference(name))
+        if reference is None:
             continue
-        state = run.topic(name, AircraftTopic.STATE)
-        entry: dict[str, float | None] = {}
-        for key in ("thrust_n", "fuel_flow_kg_s"):
-            if key not in reference:
-                continue
-            values = state[key][np.isfinite(state[key])]
-            mean = float(values.mean()) if values.size else None
-            entry[f"{key}_mean"] = mean
-            entry[f"{key}_solo"] = reference[key]
-            entry[f"{key}_change_pct"] = (
-                None if mean is None or reference[key] == 0 else 100.0 * (mean / reference[key] - 1.0))
-        out[name] = entry
+        out[name] = {"solo": reference.as_dict(), "phases": [r.as_dict() for r in table]}
     return out or NOT_AVAILABLE
 
 

@@ -26,7 +26,7 @@ from jsbsim_wake.physics.frames import (R_b_from_ned, euler_from_R_b_from_ned, m
                                         matTvec3, matvec3)
 from jsbsim_wake.physics.geodesy import R_ned_from_ecef
 from jsbsim_wake.sim.telemetry import AC
-from jsbsim_wake.units import FT_PER_M, KG_M3_PER_SLUG_FT3, M_PER_FT, N_PER_LBF
+from jsbsim_wake.units import FT_PER_M, KG_M3_PER_SLUG_FT3, KG_PER_LB, M_PER_FT, N_PER_LBF
 
 
 class RAW(IntEnum):
@@ -35,7 +35,7 @@ class RAW(IntEnum):
     T_S = 0
     LAT_RAD = 1
     LON_RAD = 2
-    H_SL_FT = 3
+    GEOD_ALT_FT = 3      #: WGS-84 geodetic height
     ECEF_X_FT = 4
     ECEF_Y_FT = 5
     ECEF_Z_FT = 6
@@ -64,7 +64,6 @@ class RAW(IntEnum):
 
 N_RAW = len(RAW)
 AC_REL_X = int(AC.REL_X_M)
-LB_TO_KG = 0.45359237
 
 
 @njit(cache=True)
@@ -172,7 +171,7 @@ def bridge_step(raw, origin_ecef_m, R_ned0_from_ecef, tips_b, effective_span_m, 
         for j in range(4):
             t[20 + j] = raw[i, 22 + j]
         t[24] = raw[i, 26] * N_PER_LBF
-        t[25] = raw[i, 27] * LB_TO_KG
+        t[25] = raw[i, 27] * KG_PER_LB
         for j in range(3):
             t[26 + j] = acc[j]
             t[29 + j] = wind_ned[j]

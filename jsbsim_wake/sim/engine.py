@@ -24,6 +24,7 @@ import numpy as np
 
 from jsbsim_wake.errors import InputError, RunFault
 from jsbsim_wake.jsbsim_io.loader import load_model
+from jsbsim_wake.jsbsim_io.placement import set_ic_geodetic_height  # i11
 from jsbsim_wake.jsbsim_io.properties import P
 from jsbsim_wake.jsbsim_io.quiet import captured_fds
 from jsbsim_wake.physics.coupling import CouplingModel, ReceiverTables
@@ -134,7 +135,7 @@ class CoSimulation:
             fdm = v.fdm
             fdm[P.IC_LAT_GEOD_RAD.name] = lat
             fdm[P.IC_LON_RAD.name] = lon
-            fdm[P.IC_ALT_SL_FT.name] = h * FT_PER_M
+            set_ic_geodetic_height(fdm, h)        # i11: WGS-84 geodetic, not above JSBSim's sea-level radius
             fdm[P.IC_VTAS_FPS.name] = s.airspeed_mps * FT_PER_M
             fdm[P.IC_PSI_RAD.name] = s.heading_rad
             fdm[P.IC_GAMMA_RAD.name] = 0.0

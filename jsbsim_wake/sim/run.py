@@ -17,7 +17,6 @@ from datetime import datetime, timezone
 from pathlib import Path
 
 import numpy as np
-from numba import njit
 
 from jsbsim_wake.control import LeaderAutopilot, StationKeeper, load_gains
 from jsbsim_wake.control.trim import capture_trim
@@ -29,6 +28,10 @@ from jsbsim_wake.scenario import Role, Scenario, Turbulence
 from jsbsim_wake.sim.engine import AircraftSetup, CoSimulation
 from jsbsim_wake.sim.script import LeaderScript, TrailerScript
 from jsbsim_wake.sim.telemetry import AC
+# i11: per-step history, settled solo references and the per-phase summary (jsbsim_wake/metrics)
+from jsbsim_wake.metrics.history import History
+from jsbsim_wake.sim.solo import measure_solo_reference
+from jsbsim_wake.sim.summary import RunSummary, summarise  # noqa: F401  (RunSummary re-exported)
 
 #: Checks other than NaN run at this fraction of the steps (NaN: every step).
 CHECK_EVERY_STEPS = 12
@@ -43,45 +46,7 @@ class RunOptions:
     stream: object | None = None        #: jsbsim_wake.cli.mavlink_args.MavlinkConfig
     speed: float | None = None          #: wall-clock pacing factor; None: as fast as possible
     verbose: bool = False
-
-
-@dataclass
-class RunSummary:
-    scenario: str
-    reason: str
-    ok: bool
-    sim_time_s: float
-    wall_time_s: float
-    steps: int
-    min_separation_m: float
-    peak_wake_wind_mps: float
-    peak_p_eff_rad_s: float
-    station_keeping_rms_m: dict[str, float]
-    thrust_change_pct: dict[str, float]
-    out_path: Path | None
-
-    @property
-    def realtime_factor(self) -> float:
-        return self.sim_time_s / self.wall_time_s if self.wall_time_s > 0 else math.inf
-
-    def text(self) -> str:
-        lines = [f"scenario        {self.scenario}",
-                 f"stopped         {self.reason}",
-                 f"simulated       {self.sim_time_s:.2f} s in {self.wall_time_s:.2f} s wall "
-                 f"({self.realtime_factor:.0f}x real time, {self.steps} steps)",
-                 f"min separation  {self.min_separation_m:.2f} m",
-                 f"peak |W_eff|    {self.peak_wake_wind_mps:.3f} m/s",
-                 f"peak |p_eff|    {self.peak_p_eff_rad_s:.3f} rad/s"]
-        for name, rms in self.station_keeping_rms_m.items():
-            if not math.isfinite(rms):
-                lines.append(f"{name:<15} station keeping: n/a (the run is shorter than {_Stats.SETTLE_S:.0f} s)")
-                continue
-            dthrust = self.thrust_change_pct.get(name, math.nan)
-            lines.append(f"{name:<15} station-keeping RMS {rms:.3f} m after {_Stats.SETTLE_S:.0f} s; "
-                         f"mean thrust {dthrust:+.1f}% against solo trim")
-        if self.out_path is not None:
-            lines.append(f"recorded        {self.out_path}")
-        return "\n".join(lines)
+    history_columns: tuple[AC, ...] = ()   #: i11: extra telemetry columns kept at full rate (sweeps)
 
 
 def default_out_path(scenario: Scenario, now: datetime | None = None) -> Path:
@@ -195,23 +160,18 @@ class Runner:
         tel = sim.telemetry
         wall0 = time.perf_counter()
         reason, ok = "completed", True
-        stats = _Stats(tel)
+        self.history = History(tel.n_aircraft, int(round(self.duration_s / sc.dt_s)), opts.history_columns)  # i11
         try:
             sim.initialise(sc.atmosphere.wind_ned_mps)
             self._solo_reference = {}
             trims = {}
             for v in sim.vehicles:
                 trims[v.name] = capture_trim(v.fdm)
-            sim.read_states()
-            sim.couple()
-            for i, v in enumerate(sim.vehicles):
-                self._solo_reference[v.name] = {"thrust_n": float(tel.aircraft[i, AC.THRUST_N])}
-                ff = float(tel.aircraft[i, AC.FUEL_FLOW_KG_S])
-                if math.isfinite(ff):
-                    self._solo_reference[v.name]["fuel_flow_kg_s"] = ff
+            self.solo = measure_solo_reference(sim)      # i11: settled solo state, not the stale trim
+            self._solo_reference = {name: ref.as_dict() for name, ref in self.solo.items()}
         except RunFault as exc:
             self._open_outputs_safely()
-            return self._stop(f"trim failed: {exc.reason}", False, wall0, stats)
+            return self._stop(f"trim failed: {exc.reason}", False, wall0)
         self._open_outputs()
         if sc.atmosphere.turbulence is not Turbulence.NONE:
             sim.set_turbulence(sc.atmosphere.turbulence.jsbsim_code, sc.atmosphere.turbulence_severity,
@@ -265,7 +225,7 @@ class Runner:
                     self._recorder.record(tel)
                 if self._stream is not None:
                     self._stream.update(tel)
-                stats.update(t)
+                self.history.append(rows)          # i11
                 if not np.isfinite(rows[:, AC.N_M:AC.R_RAD_S + 1]).all():
                     raise RunFault("diverged: a state is not a number", t)
                 if step % CHECK_EVERY_STEPS == 0:
@@ -284,7 +244,7 @@ class Runner:
             reason, ok = "interrupted", False
         except Exception as exc:  # a crash inside one FDM or a controller: stop cleanly, keep the record
             reason, ok = f"error: {type(exc).__name__}: {exc}", False
-        return self._stop(reason, ok, wall0, stats)
+        return self._stop(reason, ok, wall0)
 
     def _open_outputs_safely(self) -> None:
         try:
@@ -311,110 +271,28 @@ class Runner:
                     raise RunFault(f"diverged: {v.name} is {d:.0f} m from its leader "
                                    f"(limit {limits.max_separation_m:.0f} m)", t)
 
-    def _stop(self, reason: str, ok: bool, wall0: float, stats: "_Stats") -> RunSummary:
-        t_end = stats.t_last
+    def _stop(self, reason: str, ok: bool, wall0: float) -> RunSummary:
+        history = self.history
+        t_end = max(0, history.n - 1) * self.scenario.dt_s
         if self._writer is not None:       # never used (the run stopped before recording)
             self._writer.close()
             self._writer = None
+        recorded = None
         if self._recorder is not None:
             try:
                 self._recorder.event(t_end, LogLevel.INFO if ok else LogLevel.ERROR, f"run stopped: {reason}")
                 self._recorder.finish(reason)
+                recorded = self.options.out_path
             except WakeError as exc:       # the recording failed late: say so, the run is not ok
                 reason, ok = (f"{reason}; {exc}" if not ok else str(exc)), False
         if self._stream is not None:
             self._stream.close()
-        solo = getattr(self, "_solo_reference", {})
-        return RunSummary(
-            scenario=self.scenario.name, reason=reason, ok=ok, sim_time_s=t_end,
-            wall_time_s=time.perf_counter() - wall0, steps=stats.n, min_separation_m=stats.min_sep,
-            peak_wake_wind_mps=stats.peak_w, peak_p_eff_rad_s=stats.peak_p,
-            station_keeping_rms_m=stats.rms(self.sim.telemetry),
-            thrust_change_pct=stats.thrust_change(self.sim.telemetry, solo),
-            out_path=self.options.out_path)
-
-
-class _Stats:
-    """Running summary statistics, cheap per step."""
-
-    SETTLE_S = 10.0
-
-    def __init__(self, tel) -> None:
-        n = tel.n_aircraft
-        self.n = 0
-        self.t_last = 0.0
-        self._acc = np.array([math.inf, 0.0, 0.0])   # min separation, peak |W|, peak |p_eff|
-        self.err2 = np.zeros(n)
-        self.thrust = np.zeros(n)
-        self.count = 0
-        self._tel = tel
-
-    def update(self, t: float) -> None:
-        self.n += 1
-        self.t_last = t
-        settled = t >= self.SETTLE_S
-        if settled:
-            self.count += 1
-        _accumulate(self._tel.aircraft, settled, self._acc, self.err2, self.thrust)
-
-    @property
-    def min_sep(self) -> float:
-        return float(self._acc[0])
-
-    @property
-    def peak_w(self) -> float:
-        return float(self._acc[1])
-
-    @property
-    def peak_p(self) -> float:
-        return float(self._acc[2])
-
-    def rms(self, tel) -> dict[str, float]:
-        out = {}
-        for i, name in enumerate(tel.names):
-            if tel.leader_index[i] >= 0:
-                out[name] = math.sqrt(self.err2[i] / self.count) if self.count else math.nan
-        return out
-
-    def thrust_change(self, tel, solo) -> dict[str, float]:
-        out = {}
-        for i, name in enumerate(tel.names):
-            ref = solo.get(name, {}).get("thrust_n")
-            if tel.leader_index[i] >= 0 and ref and self.count:
-                out[name] = 100.0 * (self.thrust[i] / self.count - ref) / ref
-        return out
-
-
-@njit(cache=True)
-def _accumulate(rows, settled, acc, err2, thrust):
-    n = rows.shape[0]
-    for i in range(n):
-        for j in range(i + 1, n):
-            d2 = 0.0
-            for c in range(3):
-                dx = rows[i, _N + c] - rows[j, _N + c]
-                d2 += dx * dx
-            if math.sqrt(d2) < acc[0]:
-                acc[0] = math.sqrt(d2)
-        for c in range(3):
-            w = abs(rows[i, _WIND + c])
-            if w > acc[1]:
-                acc[1] = w
-        p = abs(rows[i, _PEFF])
-        if p > acc[2]:
-            acc[2] = p
-        if settled:
-            e2 = 0.0
-            for c in range(3):
-                e = rows[i, _REL + c] - rows[i, _CMD + c]
-                if not math.isnan(e):
-                    e2 += e * e
-            err2[i] += e2
-            thrust[i] += rows[i, _THRUST]
-
-
-_N, _WIND, _PEFF, _REL, _CMD, _THRUST = (int(AC.N_M), int(AC.WIND_BX_MPS), int(AC.P_EFF_RAD_S),
-                                         int(AC.REL_X_M), int(AC.CMD_X_M), int(AC.THRUST_N))
+        return summarise(
+            scenario=self.scenario.name, reason=reason, ok=ok, wall_time_s=time.perf_counter() - wall0,
+            dt_s=self.scenario.dt_s, history=history, names=self.sim.telemetry.names,
+            solo=getattr(self, "solo", {}),
+            phase_names={name: s.phase_names for name, s in self.trailer_scripts.items()},
+            out_path=recorded)
 
 
 def _model_text(sc: Scenario, opts: RunOptions) -> str:

@@ -34,7 +34,7 @@ class AC(IntEnum):
     T_S = 0                 #: simulation time, s
     LAT_RAD = 1             #: geodetic latitude, rad
     LON_RAD = 2             #: longitude, rad
-    ALT_M = 3               #: altitude above mean sea level, m
+    ALT_M = 3               #: WGS-84 geodetic height, m
     N_M = 4                 #: c.m. north of the VL origin, m
     E_M = 5                 #: c.m. east of the VL origin, m
     D_M = 6                 #: c.m. below the VL origin, m

@@ -21,7 +21,7 @@ from jsbsim_wake.units import M_PER_FT
 #: The raw row, column by column (the engine-summed columns are handled apart).
 _RAW_PROPS: dict[RAW, Prop] = {
     RAW.T_S: P.SIM_TIME_S, RAW.LAT_RAD: P.LAT_GEOD_RAD, RAW.LON_RAD: P.LON_RAD,
-    RAW.H_SL_FT: P.ALT_SL_FT, RAW.ECEF_X_FT: P.ECEF_X_FT, RAW.ECEF_Y_FT: P.ECEF_Y_FT,
+    RAW.GEOD_ALT_FT: P.GEOD_ALT_FT, RAW.ECEF_X_FT: P.ECEF_X_FT, RAW.ECEF_Y_FT: P.ECEF_Y_FT,
     RAW.ECEF_Z_FT: P.ECEF_Z_FT, RAW.VN_FPS: P.V_NORTH_FPS, RAW.VE_FPS: P.V_EAST_FPS,
     RAW.VD_FPS: P.V_DOWN_FPS, RAW.PHI_RAD: P.PHI_RAD, RAW.THETA_RAD: P.THETA_RAD,
     RAW.PSI_RAD: P.PSI_RAD, RAW.P_RAD_S: P.P_RAD_S, RAW.Q_RAD_S: P.Q_RAD_S, RAW.R_RAD_S: P.R_RAD_S,

@@ -1,12 +1,15 @@
-"""Per-run metrics of a dynamic sweep, computed from sampled telemetry.
+"""Per-run metrics of a dynamic sweep, computed from the run's full-rate history.
 
-The worker samples the engine's :class:`~jsbsim_wake.sim.telemetry.Telemetry`
-every time the runner reports progress, i.e. every
-:data:`~jsbsim_wake.sim.run.CHECK_EVERY_STEPS` steps (10 Hz at dt = 1/120 s),
-so no recording is needed to compute them.  Each metric is evaluated over a
-window of the run: samples with ``after_s <= t < before_s`` and, when
-``phase`` is given, inside that script phase of the metric's (trailer)
-aircraft.  An empty window (e.g. a run that stopped before it) gives NaN.
+The runner keeps every step's metric columns in its
+:class:`~jsbsim_wake.metrics.history.History` (plus the columns the sweep's
+statistics name, :func:`history_columns`), so no recording is needed.  Each
+metric is evaluated over a window of the run: steps with
+``after_s <= t < before_s`` and, when ``phase`` is given, inside that script
+phase of the metric's (trailer) aircraft.  An empty window (e.g. a run that
+stopped before it) gives NaN.  Position, change-against-solo and peak metrics
+are those of :func:`jsbsim_wake.metrics.solo.window_stats`, the definition the
+run summary, ``inspect`` and ``export`` use: a window that is one whole phase
+gives exactly their per-phase numbers.
 
 Kinds (units in the name):
 
@@ -25,8 +28,9 @@ Kinds (units in the name):
                             name of a :class:`~jsbsim_wake.sim.telemetry.AC` member,
                             e.g. ``"phi_rad"``, ``"p_eff_rad_s"``)
 
-The solo reference of the change metrics is the aircraft's trimmed thrust
-(fuel flow) at t = 0, before the first step: the runner's solo trim.
+The solo reference of the change metrics is the aircraft's thrust (fuel flow)
+in a settled solo state, the first step after the trim flown with the wake off
+(:mod:`jsbsim_wake.sim.solo`).
 """
 
 from __future__ import annotations
@@ -37,6 +41,8 @@ from enum import Enum
 
 import numpy as np
 
+from jsbsim_wake.metrics.history import History
+from jsbsim_wake.metrics.solo import SoloReference, window_stats
 from jsbsim_wake.sim.telemetry import AC
 
 
@@ -99,27 +105,36 @@ class MetricSpec:
     column: AC | None = None        #: for the statistic kinds
 
 
+def history_columns(specs: "tuple[MetricSpec, ...] | list[MetricSpec]") -> tuple[AC, ...]:
+    """The telemetry columns the statistics of ``specs`` need beyond the history's own."""
+    cols = [_FIXED_COLUMN[m.kind][0] if m.kind in _FIXED_COLUMN else m.column for m in specs]
+    return tuple(dict.fromkeys(c for c in cols if c is not None))
+
+
 @dataclass(frozen=True)
 class Samples:
-    """Telemetry sampled during one run.
+    """What one run leaves for its metrics.
 
-    t_s: (n,) s;  rows: (n, n_aircraft, len(AC)) copies of ``Telemetry.aircraft``;
-    names: aircraft names in row order;  phase_names: per trailer, the names
-    that index its ``PHASE`` column.
+    history: the runner's full-rate :class:`~jsbsim_wake.metrics.history.History`;
+    names: aircraft names in row order; phase_names: per trailer, the names that
+    index its ``PHASE`` column; solo: per aircraft, its solo reference;
+    dt_s: the step, s.
     """
 
-    t_s: np.ndarray
-    rows: np.ndarray
+    history: History
     names: tuple[str, ...]
     phase_names: dict[str, tuple[str, ...]]
+    solo: dict[str, SoloReference]
+    dt_s: float
 
 
 def _window(spec: MetricSpec, s: Samples, i: int) -> np.ndarray:
-    mask = (s.t_s >= spec.after_s) & (s.t_s < spec.before_s)
+    t = s.history.column(i, AC.T_S)
+    mask = (t >= spec.after_s) & (t < spec.before_s)
     if spec.phase is not None:
         names = s.phase_names.get(spec.aircraft, ())
         index = names.index(spec.phase) if spec.phase in names else -2
-        mask &= s.rows[:, i, AC.PHASE] == index
+        mask &= s.history.column(i, AC.PHASE) == index
     return mask
 
 
@@ -144,34 +159,32 @@ def _stat(kind: MetricKind, x: np.ndarray) -> float:
 
 def evaluate(spec: MetricSpec, s: Samples) -> float:
     """The value of one metric over its window (NaN when the window is empty)."""
-    if s.t_s.size == 0 or spec.aircraft not in s.names:
+    if s.history.n == 0 or spec.aircraft not in s.names:
         return math.nan
     i = s.names.index(spec.aircraft)
     mask = _window(spec, s, i)
     if not mask.any():
         return math.nan
-    rows = s.rows[mask, i]
     kind = spec.kind
+    series = s.history.series(i)
+    if kind is MetricKind.STATION_KEEPING_RMS_M:
+        return window_stats(series, mask, None, s.dt_s).position_rms_m
     if kind.needs_trailer:
-        err = np.linalg.norm(rows[:, AC.REL_X_M:AC.REL_Z_M + 1] - rows[:, AC.CMD_X_M:AC.CMD_Z_M + 1], axis=1)
+        err = series.position_error_m[mask]
         err = err[np.isfinite(err)]
         if err.size == 0:
             return math.nan
-        if kind is MetricKind.STATION_KEEPING_RMS_M:
-            return float(np.sqrt(np.mean(err ** 2)))
         if kind is MetricKind.MAX_POSITION_ERROR_M:
             return float(err.max())
         if kind is MetricKind.FRACTION_OUTSIDE:
             return float(np.mean(err > spec.threshold_m))
         return float(err.max() > spec.threshold_m)
     if kind in (MetricKind.THRUST_CHANGE_PCT, MetricKind.FUEL_FLOW_CHANGE_PCT):
-        col = AC.THRUST_N if kind is MetricKind.THRUST_CHANGE_PCT else AC.FUEL_FLOW_KG_S
-        reference = float(s.rows[0, i, col])
-        mean = _stat(MetricKind.MEAN, rows[:, col])
-        if not math.isfinite(reference) or reference == 0.0:
-            return math.nan
-        return 100.0 * (mean / reference - 1.0)
+        stats = window_stats(series, mask, s.solo.get(spec.aircraft), s.dt_s)
+        return stats.thrust_change_pct if kind is MetricKind.THRUST_CHANGE_PCT else stats.fuel_flow_change_pct
+    if kind is MetricKind.PEAK_P_EFF_RAD_S:
+        return window_stats(series, mask, None, s.dt_s).peak_p_eff_rad_s
     if kind in _FIXED_COLUMN:
         col, stat = _FIXED_COLUMN[kind]
-        return _stat(stat, rows[:, col])
-    return _stat(kind, rows[:, spec.column])
+        return _stat(stat, s.history.column(i, col)[mask])
+    return _stat(kind, s.history.column(i, spec.column)[mask])

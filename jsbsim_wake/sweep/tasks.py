@@ -18,9 +18,8 @@ from enum import Enum
 from pathlib import Path
 from typing import Any
 
-import numpy as np
 
-from jsbsim_wake.sweep.metrics import MetricSpec, Samples, evaluate
+from jsbsim_wake.sweep.metrics import MetricSpec, Samples, evaluate, history_columns
 from jsbsim_wake.sweep.spec import DynamicRun, RunSpec, SweepKind
 from jsbsim_wake.sweep.static import StaticPoint, evaluate_static
 
@@ -71,19 +70,6 @@ def run_static(run: RunSpec, metric_names: tuple[str, ...]) -> Row:
     return row
 
 
-class _Sampler:
-    """Progress callback of the runner that copies the telemetry (every CHECK_EVERY_STEPS steps)."""
-
-    def __init__(self, runner) -> None:
-        self._aircraft = runner.sim.telemetry.aircraft
-        self.t: list[float] = []
-        self.rows: list[np.ndarray] = []
-
-    def __call__(self, t_s: float, _total_s: float) -> None:
-        self.t.append(t_s)
-        self.rows.append(self._aircraft.copy())
-
-
 def run_dynamic(run: RunSpec, metrics: tuple[MetricSpec, ...], mcap_dir: str | None,
                 record_rate_hz: float | None) -> Row:
     from jsbsim_wake.scenario import parse_scenario
@@ -102,13 +88,12 @@ def run_dynamic(run: RunSpec, metrics: tuple[MetricSpec, ...], mcap_dir: str | N
             out.parent.mkdir(parents=True, exist_ok=True)
             out.unlink(missing_ok=True)       # a rerun of a failed run overwrites its partial file
         runner = Runner(scenario, RunOptions(duration_s=job.duration_s, wake=job.wake_coupling,
-                                             out_path=out, record_rate_hz=record_rate_hz))
-        sampler = _Sampler(runner)
-        summary = runner.run(progress=sampler)
-        samples = Samples(np.asarray(sampler.t), np.asarray(sampler.rows).reshape(
-                              len(sampler.t), *runner.sim.telemetry.aircraft.shape),
-                          tuple(runner.sim.telemetry.names),
-                          {n: tuple(s.phase_names) for n, s in runner.trailer_scripts.items()})
+                                             out_path=out, record_rate_hz=record_rate_hz,
+                                             history_columns=history_columns(metrics)))
+        summary = runner.run()
+        samples = Samples(runner.history, tuple(runner.sim.telemetry.names),
+                          {n: tuple(s.phase_names) for n, s in runner.trailer_scripts.items()},
+                          dict(getattr(runner, "solo", {})), scenario.dt_s)
         row.update({m.name: evaluate(m, samples) for m in metrics})
         row["sim_time_s"] = summary.sim_time_s
         row["mcap"] = "" if out is None else str(Path("runs") / out.name)

@@ -1,0 +1,75 @@
+"""The end-of-run summary: what a run did, per aircraft and script phase.
+
+Built from the run's full-rate :class:`~jsbsim_wake.metrics.history.History`
+and its solo references with :func:`jsbsim_wake.metrics.solo.phase_table`, the
+same function ``inspect``, ``export`` and the sweeps use.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Mapping, Sequence
+from dataclasses import dataclass, field
+from pathlib import Path
+
+
+from jsbsim_wake.metrics.history import History
+from jsbsim_wake.metrics.solo import SoloReference, WindowStats, format_table, phase_table
+
+
+@dataclass
+class RunSummary:
+    scenario: str
+    reason: str
+    ok: bool
+    sim_time_s: float
+    wall_time_s: float
+    steps: int
+    min_separation_m: float
+    peak_wake_wind_mps: float           #: max |W_eff| (NED norm) over every aircraft, m/s
+    peak_p_eff_rad_s: float             #: max |p_eff| over every aircraft, rad/s
+    phases: dict[str, tuple[WindowStats, ...]] = field(default_factory=dict)
+    out_path: Path | None = None        #: the recording, only when it was written
+
+    @property
+    def realtime_factor(self) -> float:
+        return self.sim_time_s / self.wall_time_s if self.wall_time_s > 0 else math.inf
+
+    def text(self) -> str:
+        lines = [f"scenario        {self.scenario}",
+                 f"stopped         {self.reason}",
+                 f"simulated       {self.sim_time_s:.2f} s in {self.wall_time_s:.2f} s wall "
+                 f"({self.realtime_factor:.0f}x real time, {self.steps} steps)",
+                 f"min separation  {self.min_separation_m:.2f} m",
+                 f"peak |W_eff|    {self.peak_wake_wind_mps:.3f} m/s",
+                 f"peak |p_eff|    {self.peak_p_eff_rad_s:.3f} rad/s"]
+        if self.phases:
+            lines.append("per phase (thrust and fuel flow: change of the mean against solo)")
+            lines += ["  " + line for line in format_table(self.phases)]
+        if self.out_path is not None:
+            lines.append(f"recorded        {self.out_path}")
+        return "\n".join(lines)
+
+
+def _finite_max(values: Sequence[float]) -> float:
+    finite = [v for v in values if math.isfinite(v)]
+    return max(finite) if finite else math.nan
+
+
+def summarise(*, scenario: str, reason: str, ok: bool, wall_time_s: float, dt_s: float,
+              history: History, names: Sequence[str], solo: Mapping[str, SoloReference],
+              phase_names: Mapping[str, Sequence[str]], out_path: Path | None) -> RunSummary:
+    """The :class:`RunSummary` of a run whose steps are in ``history`` (one entry per step)."""
+    phases = {name: phase_table(history.series(i), solo.get(name), phase_names.get(name, ()), dt_s)
+              for i, name in enumerate(names)} if history.n else {}
+    rows = [r for table in phases.values() for r in table]
+    return RunSummary(
+        scenario=scenario, reason=reason, ok=ok,
+        sim_time_s=max(0, history.n - 1) * dt_s, wall_time_s=wall_time_s, steps=history.n,
+        min_separation_m=history.min_separation_m(),
+        peak_wake_wind_mps=_finite_max([r.peak_wind_mps for r in rows]),
+        peak_p_eff_rad_s=_finite_max([r.peak_p_eff_rad_s for r in rows]),
+        phases=phases, out_path=out_path)
+
+
+__all__ = ["RunSummary", "summarise"]
