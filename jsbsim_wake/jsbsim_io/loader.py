@@ -1,7 +1,8 @@
 """Find a JSBSim model by name and load it quietly, optionally wake-aware.
 
 Search order for ``<name>/<name>.xml``: the user's aircraft folder (if given),
-the project's ``aircraft/`` folder (beside the package), then the aircraft of
+the project's ``aircraft/`` folder (package data when installed from a wheel,
+the repository's top-level folder in a checkout), then the aircraft of
 the installed JSBSim data.  Engines and systems resolve as JSBSim does: the
 model folder (and its ``Engines/``, ``Systems/``) first, then the installed
 JSBSim ``engine/`` and ``systems/`` folders.
@@ -72,8 +73,15 @@ class LoadedModel:
 
 
 def project_aircraft_dir() -> Path:
-    """The project's own ``aircraft/`` folder (top level of the repository)."""
-    return Path(jsbsim_wake.__file__).resolve().parents[1] / "aircraft"
+    """The project's own ``aircraft/`` folder.
+
+    Installed from a wheel it is package data, ``jsbsim_wake/aircraft/`` (see
+    setup.py); in a checkout (and an editable install) it is the top-level
+    ``aircraft/`` of the repository.
+    """
+    package = Path(jsbsim_wake.__file__).resolve().parent
+    installed = package / "aircraft"
+    return installed if installed.is_dir() else package.parent / "aircraft"
 
 
 def jsbsim_root_dir() -> Path:

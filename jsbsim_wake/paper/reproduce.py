@@ -1,8 +1,9 @@
-"""Command-line entry of ``scripts/reproduce_paper.py OUTDIR``.
+"""The paper reproduction: ``jsbsim-wake paper OUTDIR`` and ``scripts/reproduce_paper.py OUTDIR``.
 
-Computes everything first, then writes the CSV tables and the PNG figures, and
-prints the analytic check and the key numbers.  Exit status 0, or 2 with one
-line on stderr when OUTDIR cannot be created or an option is bad.
+Checks OUTDIR and the options, computes everything, then writes the CSV
+tables and the PNG figures, and prints the analytic check and the key
+numbers.  Exit status 0, or 2 with one line on stderr when OUTDIR cannot be
+created or an option is bad.
 """
 
 from __future__ import annotations
@@ -13,8 +14,18 @@ from collections.abc import Sequence
 from pathlib import Path
 
 from jsbsim_wake.errors import InputError
+from jsbsim_wake.outputs import check_dir
 
 DEFAULT_POINTS = 501
+
+
+def check_options(outdir: Path, n_points: int) -> None:
+    """Raise InputError for a bad option or an OUTDIR that cannot be written (before any work)."""
+    if n_points < 5:
+        raise InputError(f"--points: must be >= 5, got {n_points}")
+    if outdir.exists() and not outdir.is_dir():
+        raise InputError(f"OUTDIR: '{outdir}' exists and is not a directory")
+    check_dir(outdir, "OUTDIR")
 
 
 def _make_outdir(path: Path) -> None:
@@ -58,10 +69,7 @@ def run(outdir: Path, n_points: int) -> int:
 def main(argv: Sequence[str] | None = None) -> int:
     args = _parser().parse_args(argv)
     try:
-        if args.points < 5:
-            raise InputError(f"--points: must be >= 5, got {args.points}")
-        if args.outdir.exists() and not args.outdir.is_dir():
-            raise InputError(f"OUTDIR: '{args.outdir}' exists and is not a directory")
+        check_options(args.outdir, args.points)
         return run(args.outdir, args.points)
     except InputError as exc:
         print(f"error: {exc}", file=sys.stderr)
