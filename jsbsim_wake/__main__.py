@@ -1,5 +1,3 @@
-import sys
+from jsbsim_wake.cli import entry
 
-from jsbsim_wake.cli import main
-
-sys.exit(main())
+entry()

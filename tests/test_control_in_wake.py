@@ -91,6 +91,16 @@ def test_formation_rms_per_phase(formation: Flown, phase: str, bound_m: float) -
     assert formation.phase_rms_m("wing", phase) < bound_m
 
 
+def test_the_summary_shows_the_saving_at_the_best_spot(formation: Flown) -> None:
+    """At 0.9 b (the formation-map sweep's best spot) the trailer needs about 10 % less thrust."""
+    rows = {r.label: r for r in formation.summary.phases["wing"]}
+    assert rows["hold 0.9b"].thrust_change_pct < -7.0
+    assert rows["hold 0.9b"].thrust_change_pct < rows["hold 1.5b"].thrust_change_pct < 0.0
+    assert rows["hold 0.5b"].thrust_change_pct > 5.0          # inside the core it fights the roll
+    (lead,) = formation.summary.phases["lead"]
+    assert abs(lead.thrust_change_pct) < 1.0                   # no wake reaches the leader
+
+
 def test_at_half_span_the_wake_rolls_the_trailer_towards_the_leader(formation: Flown) -> None:
     # the trailer is right of the leader: the wake's rolling moment is to the
     # left (p_eff < 0), and holding station takes right aileron (> 0)

@@ -31,9 +31,9 @@ def test_scenarios_lists_the_bundled_ones_one_line_each():
 
 
 @pytest.mark.parametrize("edit,needle", [
-    (lambda t: t.replace("duration_s = 150.0", "duraton_s = 150.0"), "duraton_s: unknown field"),
-    (lambda t: t.replace("duration_s = 150.0", 'duration_s = "long"'), "duration_s: must be a number"),
-    (lambda t: t.replace("duration_s = 150.0", "duration_s = -5.0"), "duration_s: must be > 0"),
+    (lambda t: t.replace("duration_s = 190.0", "duraton_s = 150.0"), "duraton_s: unknown field"),
+    (lambda t: t.replace("duration_s = 190.0", 'duration_s = "long"'), "duration_s: must be a number"),
+    (lambda t: t.replace("duration_s = 190.0", "duration_s = -5.0"), "duration_s: must be > 0"),
     (lambda t: t.replace('model = "paper_uav"\nrole = "trailer"', 'model = "paper_uavv"\nrole = "trailer"'),
      "aircraft 'paper_uavv': not found"),
     (lambda t: t.replace('leader = "lead"', 'leader = "nobody"'), "aircraft[1].leader: no aircraft named 'nobody'"),

@@ -11,6 +11,8 @@ from __future__ import annotations
 
 import argparse
 import importlib
+import logging
+import os
 import sys
 from collections.abc import Sequence
 
@@ -51,9 +53,18 @@ def build_parser() -> argparse.ArgumentParser:
     return parser
 
 
+#: Subcommands that step the co-simulation (their first run compiles the kernels).
+_COMPILING = frozenset({"run", "sweep", "bench"})
+
+
 def main(argv: Sequence[str] | None = None) -> int:
+    from jsbsim_wake.startup import COLD_CACHE_MESSAGE, defer_scipy_linalg, kernel_cache_is_cold
+
+    defer_scipy_linalg()
     parser = build_parser()
     args = parser.parse_args(argv)
+    if args.command in _COMPILING and kernel_cache_is_cold():
+        print(COLD_CACHE_MESSAGE, file=sys.stderr, flush=True)
     try:
         return int(args.func(args) or 0)
     except InputError as exc:
@@ -69,5 +80,23 @@ def main(argv: Sequence[str] | None = None) -> int:
         return 0
 
 
+def entry() -> None:  # pragma: no cover  (the console script; ends the process)
+    """The ``jsbsim-wake`` console script: :func:`main`, then exit without interpreter teardown.
+
+    Every command has closed its files when :func:`main` returns (recordings
+    finished, tables written, sockets and clusters closed), so after flushing
+    stdout and stderr nothing is left for the teardown to do but numba's and
+    the other extension modules' clean-up, about 0.3 s.  ``os._exit`` skips it.
+    """
+    code = main()
+    for stream in (sys.stdout, sys.stderr):
+        try:
+            stream.flush()
+        except (BrokenPipeError, OSError, ValueError):
+            pass
+    logging.shutdown()
+    os._exit(code)
+
+
 if __name__ == "__main__":  # pragma: no cover
-    sys.exit(main())
+    entry()
