@@ -154,11 +154,22 @@ def test_any_float_of_a_data_topic_takes_the_compiled_path(extreme: float) -> No
 
 
 @pytest.mark.parametrize("extreme", EXTREMES[:4])
-def test_a_position_outside_the_fixed_decimal_range_takes_the_exact_path(tmp_path: Path, extreme: float) -> None:
+def test_a_position_outside_the_fixed_decimal_range_is_left_out_of_the_viewer_topics(
+        tmp_path: Path, extreme: float) -> None:
     aircraft, pairs, filaments = random_block(np.random.default_rng(7), 6)
+    aircraft[1, 2, AC.N_M] = 0.0
+    plain = fast_messages(FastBlockEncoder(LAYOUT, CHANNELS).encode(aircraft, pairs, filaments))
     aircraft[1, 2, AC.N_M] = 1e40  # /tf prints 4 decimals: 1e44 is beyond 2**52
-    assert FastBlockEncoder(LAYOUT, CHANNELS).encode(aircraft, pairs, filaments) is None
-    # end to end: the writer falls back to the template encoder for that block and every value reads back exactly
+    fast = fast_messages(FastBlockEncoder(LAYOUT, CHANNELS).encode(aircraft, pairs, filaments))
+    template = BlockEncoder(LAYOUT).encode(aircraft, pairs, filaments)
+    # both encoders leave out the same transform and nothing else; the data topics are byte-identical
+    assert [(c, t) for c, t, _ in fast] == [(CHANNELS[topic], t) for topic, t, _ in template]
+    for (channel, _, body), (_, _, expected) in zip(fast, template):
+        if channel in DATA_CHANNELS:
+            assert body == expected
+    tf = [json.loads(b) for c, _, b in fast if c == CHANNELS["/tf"]]
+    assert len(tf) == sum(c == CHANNELS["/tf"] for c, _, _ in plain) - 1
+    # end to end: the recorder's one (compiled) encoder writes the block; every data value reads back exactly
     path = tmp_path / "extreme.mcap"
     tel = syn.make_telemetry(1)
     with Recorder.open(path, telemetry=tel, metadata=syn.make_metadata(tel), dt_s=syn.DT_S) as rec:
@@ -170,4 +181,4 @@ def test_a_position_outside_the_fixed_decimal_range_takes_the_exact_path(tmp_pat
     run = load_run(path)
     wing = run.topic("wing1", AircraftTopic.STATE)
     assert wing["thrust_n"][5] == extreme and wing["thrust_n"][4] == 4.0 and len(wing["thrust_n"]) == 13
-    assert wing["n_m"][5] == 1e40 and run.counts["/tf"] == 2 * 13
+    assert wing["n_m"][5] == 1e40 and run.counts["/tf"] == 2 * 13 - 1

@@ -14,9 +14,12 @@ Numbers
 -------
 :data:`Op.FIXED` prints a fixed number of decimals (rounded as a float64
 product; the scene, transform and fix topics, whose values a viewer needs to
-0.1 mm or 1e-10 deg); when a value times 10**decimals is not below 2**52 the
-kernel gives up on the block (returns -1) and the caller uses the template
-encoder instead.  :data:`Op.INT` prints an integer.
+0.1 mm or 1e-10 deg).  It prints exactly the values of which
+:func:`printable` approves; both encoders leave out a message with any other
+value (a diverged state: beyond 4.5e11 m at 4 decimals), like one with a
+non-finite value, since the data topics keep every value exactly anyway.  If
+the kernel still meets one it gives up on the block (returns -1), which the
+caller reports as a bug.  :data:`Op.INT` prints an integer.
 """
 
 from __future__ import annotations
@@ -33,6 +36,12 @@ MESSAGE_HEADER_BYTES = 1 + 8 + 2 + 4 + 8 + 8
 #: Largest number of bytes one printed value takes.
 MAX_VALUE_BYTES = 26
 _FIXED_LIMIT = 2.0 ** 52
+
+
+def printable(values: np.ndarray, decimals: int) -> np.ndarray:
+    """Elementwise: finite and printable by :data:`Op.FIXED` with ``decimals`` decimals."""
+    with np.errstate(invalid="ignore", over="ignore"):
+        return np.isfinite(values) & (np.abs(values) * 10.0 ** decimals < _FIXED_LIMIT)
 
 
 class Op(IntEnum):

@@ -6,7 +6,12 @@ The Foxglove topics are JSON, built from precomputed ``%``-format templates
 rather than ``json.dumps`` (no dict building), with fixed decimals (0.1 mm,
 1e-10 deg or quaternion units), which is all a viewer needs; a transform, fix
 or filament line whose inputs are not finite is left out, because JSON has
-no NaN.
+no NaN, and so is one beyond the fixed-decimal range (:func:`~jsbsim_wake.record.blockfmt.printable`:
+4.5e11 m, only ever a diverged state), whose exact values the data topics keep.
+
+This is the reference encoder: the recorder writes with the compiled encoder
+(:mod:`~jsbsim_wake.record.encode_fast`), which is compiled from these
+templates and tested equal to this one, message by message.
 
 The scene is split by how it changes (see :mod:`jsbsim_wake.record.topics`):
 the filament lines go on ``/scene`` every row, the aircraft shapes, which
@@ -23,6 +28,7 @@ from typing import Mapping
 
 import numpy as np
 
+from jsbsim_wake.record.blockfmt import printable
 from jsbsim_wake.record.encode_cdr import DataEncoder
 from jsbsim_wake.record.frames import enu_from_ned, quat_enu_from_body
 from jsbsim_wake.record.topics import (
@@ -161,14 +167,14 @@ class BlockEncoder:
         pos_enu = enu_from_ned(aircraft[:, :, AC.N_M:AC.D_M + 1])
         quat = quat_enu_from_body(aircraft[:, :, AC.PHI_RAD], aircraft[:, :, AC.THETA_RAD], aircraft[:, :, AC.PSI_RAD])
         tf_vals = np.concatenate((pos_enu, quat), axis=-1)
-        tf_ok = np.isfinite(tf_vals).all(axis=-1).tolist()
+        tf_ok = (printable(pos_enu, 4).all(axis=-1) & printable(quat, 10).all(axis=-1)).tolist()
         tf_vals = tf_vals.tolist()
         fix_vals = np.stack((np.degrees(aircraft[:, :, AC.LAT_RAD]), np.degrees(aircraft[:, :, AC.LON_RAD]),
                              aircraft[:, :, AC.ALT_M]), axis=-1)
-        fix_ok = np.isfinite(fix_vals).all(axis=-1).tolist()
+        fix_ok = (printable(fix_vals[..., :2], 10).all(axis=-1) & printable(fix_vals[..., 2], 4)).tolist()
         fix_vals = fix_vals.tolist()
         fil_enu = enu_from_ned(filaments_ned_m.reshape(filaments_ned_m.shape[0], n, 4, 3))
-        fil_ok = np.isfinite(fil_enu).all(axis=(-1, -2)).tolist()
+        fil_ok = printable(fil_enu, 4).all(axis=(-1, -2)).tolist()
         fil_vals = fil_enu.reshape(fil_enu.shape[0], n, 12).tolist()
         phase = np.nan_to_num(aircraft[:, :, AC.PHASE], nan=-1.0).astype(np.int64).tolist()
         data = self._data.encode(aircraft, pairs, np.asarray(log_ns, dtype=np.int64))

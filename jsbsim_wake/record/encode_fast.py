@@ -9,9 +9,11 @@ CDR bodies of the data topics (:class:`~jsbsim_wake.record.encode_cdr.DataEncode
 one byte row per step), and a single kernel call writes every message: the
 JSON topics printed with their fixed decimals, the data topics copied.
 
-:meth:`FastBlockEncoder.encode` returns None when a value is outside the
-kernel's range (see :mod:`~jsbsim_wake.record.blockfmt`); the caller then
-uses the template encoder for that block.
+A transform, fix or filament line with a value the kernel cannot print
+(not finite, or beyond the fixed-decimal range: see
+:func:`~jsbsim_wake.record.blockfmt.printable`) is left out, exactly as the
+template encoder does, so the compiled encoder is the only one the recorder
+needs.
 """
 
 from __future__ import annotations
@@ -216,22 +218,24 @@ class FastBlockEncoder:
         tf[..., :3] = enu_from_ned(aircraft[:, :, AC.N_M:AC.D_M + 1])
         tf[..., 3:] = quat_enu_from_body(aircraft[:, :, AC.PHI_RAD], aircraft[:, :, AC.THETA_RAD],
                                          aircraft[:, :, AC.PSI_RAD])
-        v[:, cols.tf_ok:cols.fix] = np.isfinite(tf).all(axis=-1)
+        v[:, cols.tf_ok:cols.fix] = (blockfmt.printable(tf[..., :3], 4).all(axis=-1)
+                                     & blockfmt.printable(tf[..., 3:], 10).all(axis=-1))
         fix = v[:, cols.fix:cols.fix_ok].reshape(rows, n, 3)
         fix[..., 0] = np.degrees(aircraft[:, :, AC.LAT_RAD])
         fix[..., 1] = np.degrees(aircraft[:, :, AC.LON_RAD])
         fix[..., 2] = aircraft[:, :, AC.ALT_M]
-        v[:, cols.fix_ok:cols.fil] = np.isfinite(fix).all(axis=-1)
+        v[:, cols.fix_ok:cols.fil] = (blockfmt.printable(fix[..., :2], 10).all(axis=-1)
+                                      & blockfmt.printable(fix[..., 2], 4))
         fil = enu_from_ned(filaments_ned_m.reshape(rows, n, 4, 3))
         v[:, cols.fil:cols.fil_ok] = fil.reshape(rows, -1)
-        v[:, cols.fil_ok:cols.phase] = np.isfinite(fil).all(axis=(-1, -2))
+        v[:, cols.fil_ok:cols.phase] = blockfmt.printable(fil, 4).all(axis=(-1, -2))
         v[:, cols.phase:cols.first] = np.nan_to_num(aircraft[:, :, AC.PHASE], nan=-1.0).astype(np.int64)
         v[:, cols.first] = 0.0
         v[0, cols.first] = 1.0
         return v, log_ns
 
-    def encode(self, aircraft: np.ndarray, pairs: np.ndarray, filaments_ned_m: np.ndarray) -> EncodedBlock | None:
-        """Message records of a block (arrays as for :meth:`BlockEncoder.encode`), or None (see the module doc)."""
+    def encode(self, aircraft: np.ndarray, pairs: np.ndarray, filaments_ned_m: np.ndarray) -> EncodedBlock:
+        """Message records of a block (arrays as for :meth:`BlockEncoder.encode`)."""
         values, log_ns = self._values(aircraft, filaments_ned_m)
         raw = self._data.encode(aircraft, pairs, log_ns)
         rows = values.shape[0]
@@ -244,6 +248,6 @@ class FastBlockEncoder:
         offsets = np.empty(most, dtype=np.int64)
         used, count = blockfmt.format_block(values, raw, log_ns, self._messages, self._ops, self._pool,
                                             self._choices, self._out, channel_ids, times, offsets)
-        if used < 0:
-            return None
+        if used < 0:   # printable() approved a value the kernel refused: the two disagree
+            raise RuntimeError("compiled encoder: a value passed printable() but not the kernel")
         return EncodedBlock(memoryview(self._out)[:used], channel_ids[:count], times[:count], offsets[:count])

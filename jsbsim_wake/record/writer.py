@@ -26,7 +26,7 @@ import numpy as np
 
 from jsbsim_wake import __version__
 from jsbsim_wake.record import blockfmt, cdr
-from jsbsim_wake.record.encode import BlockEncoder, RunLayout
+from jsbsim_wake.record.encode import RunLayout
 from jsbsim_wake.record.encode_fast import EncodedBlock, FastBlockEncoder
 from jsbsim_wake.record.mcap_file import McapFile, message_record
 from jsbsim_wake.record.protocol import Frame, Reply, read_frame, split_rows
@@ -52,8 +52,7 @@ class McapRun:
     The data topics are CDR under ros2msg schemas (:mod:`~jsbsim_wake.record.cdr`),
     the Foxglove topics JSON under their JSON Schemas.
     Blocks go through the compiled encoder (:mod:`~jsbsim_wake.record.encode_fast`)
-    into :class:`~jsbsim_wake.record.mcap_file.McapFile` chunks; a block the
-    compiled encoder declines is encoded by the template encoder instead.
+    into :class:`~jsbsim_wake.record.mcap_file.McapFile` chunks.
     Events wait for the next chunk.
     """
 
@@ -77,7 +76,6 @@ class McapRun:
         self._file.add_metadata(RUN_METADATA_NAME, hello["metadata"])
         self._encoder = FastBlockEncoder(self._layout, self._channels)
         self._encoder.warm_up()
-        self._fallback: BlockEncoder | None = None
         self._events: list[tuple[int, int, bytes]] = []  # (channel id, log ns, Message record)
         self._rows = 0
         self._last_t_s = float("nan")
@@ -90,19 +88,9 @@ class McapRun:
             count = rows * int(np.prod(shape))
             arrays.append(np.frombuffer(data, dtype=np.float64, count=count, offset=offset).reshape((rows, *shape)))
             offset += count * 8
-        block = self._encoder.encode(*arrays)
-        if block is None:
-            block = self._encode_with_templates(arrays)
-        self._write_chunk(block)
+        self._write_chunk(self._encoder.encode(*arrays))
         self._rows += rows
         self._last_t_s = float(arrays[0][-1, 0, AC.T_S])
-
-    def _encode_with_templates(self, arrays: list[np.ndarray]) -> EncodedBlock:
-        if self._fallback is None:
-            self._fallback = BlockEncoder(self._layout)
-        records = [(self._channels[topic], t_ns, message_record(self._channels[topic], t_ns, body))
-                   for topic, t_ns, body in self._fallback.encode(*arrays)]
-        return _as_block(records)
 
     def _write_chunk(self, block: EncodedBlock | None) -> None:
         if self._events:
