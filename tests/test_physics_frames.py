@@ -74,3 +74,21 @@ def test_effective_tips_eq5_and_segments_fig7():
                                             0.05 - math.sin(10 * DEG)])
     np.testing.assert_allclose(segs[2, 1], [-0.4, 0, 0])
     np.testing.assert_allclose(segs[4, 1], [0, 0, -0.1])
+
+
+def test_quaternion_of_the_attitude_matches_the_rotation_matrix() -> None:
+    """q rotates body vectors into NED: q v q* == R_b_from_ned.T v (independent of the Euler formulas)."""
+    from jsbsim_wake.physics.frames import R_b_from_ned, quat_ned_from_body
+
+    rng = np.random.default_rng(11)
+    for phi, theta, psi in rng.uniform(-3.0, 3.0, size=(20, 3)):
+        w, x, y, z = quat_ned_from_body(phi, theta, psi)
+        assert w * w + x * x + y * y + z * z == pytest.approx(1.0, abs=1e-12)
+        # rotation matrix of a unit quaternion (Hamilton), written out
+        Rq = np.array([[1 - 2 * (y * y + z * z), 2 * (x * y - w * z), 2 * (x * z + w * y)],
+                       [2 * (x * y + w * z), 1 - 2 * (x * x + z * z), 2 * (y * z - w * x)],
+                       [2 * (x * z - w * y), 2 * (y * z + w * x), 1 - 2 * (x * x + y * y)]])
+        assert np.allclose(Rq, R_b_from_ned(phi, theta, psi).T, atol=1e-12)
+    # elementwise on arrays, NaN for non-finite angles
+    q = quat_ned_from_body(np.zeros(3), np.zeros(3), np.array([0.0, np.pi, np.inf]))
+    assert q[0][0] == 1.0 and abs(q[3][1]) == pytest.approx(1.0) and np.isnan(q[0][2])

@@ -16,6 +16,7 @@ import numpy as np
 from pymavlink.dialects.v20 import common as mavlink2
 
 from jsbsim_wake.mavlink.signing import SigningConfig
+from jsbsim_wake.physics.frames import quat_ned_from_body
 from jsbsim_wake.sim.telemetry import AC
 from jsbsim_wake.units import DEG_PER_RAD
 
@@ -91,15 +92,8 @@ def quaternion_from_euler_321(phi_rad: float, theta_rad: float, psi_rad: float
     """
     if not math.isfinite(phi_rad + theta_rad + psi_rad):
         return (math.nan, math.nan, math.nan, math.nan)
-    cr, sr = math.cos(0.5 * phi_rad), math.sin(0.5 * phi_rad)
-    cp, sp = math.cos(0.5 * theta_rad), math.sin(0.5 * theta_rad)
-    cy, sy = math.cos(0.5 * psi_rad), math.sin(0.5 * psi_rad)
-    return (
-        cr * cp * cy + sr * sp * sy,
-        sr * cp * cy - cr * sp * sy,
-        cr * sp * cy + sr * cp * sy,
-        cr * cp * sy - sr * sp * cy,
-    )
+    w, x, y, z = quat_ned_from_body(phi_rad, theta_rad, psi_rad)
+    return (float(w), float(x), float(y), float(z))
 
 
 class _PacketSink:

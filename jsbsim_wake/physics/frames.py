@@ -122,3 +122,21 @@ def euler_from_R_b_from_ned(R: np.ndarray) -> tuple[float, float, float]:
     elif s < -1.0:
         s = -1.0
     return math.atan2(R[1, 2], R[2, 2]), math.asin(s), math.atan2(R[0, 1], R[0, 0])
+
+
+def quat_ned_from_body(phi_rad, theta_rad, psi_rad):  # type: ignore[no-untyped-def]
+    """Unit quaternion (w, x, y, z) of the body attitude for 3-2-1 Euler angles (rad): the
+    rotation that takes body FRD vectors into NED (Hamilton convention), i.e. the
+    quaternion of ``R_b_from_ned.T``.
+
+    Elementwise: scalars give a tuple of four floats, arrays (any shape) a
+    tuple of four arrays.  Non-finite angles give NaN.
+    """
+    with np.errstate(invalid="ignore"):
+        cr, sr = np.cos(0.5 * phi_rad), np.sin(0.5 * phi_rad)
+        cp, sp = np.cos(0.5 * theta_rad), np.sin(0.5 * theta_rad)
+        cy, sy = np.cos(0.5 * psi_rad), np.sin(0.5 * psi_rad)
+    return (cr * cp * cy + sr * sp * sy,
+            sr * cp * cy - cr * sp * sy,
+            cr * sp * cy + sr * cp * sy,
+            cr * cp * sy - sr * sp * cy)

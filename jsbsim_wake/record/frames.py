@@ -4,6 +4,8 @@ from __future__ import annotations
 
 import numpy as np
 
+from jsbsim_wake.physics import frames
+
 _HALF_SQRT2 = float(np.sqrt(0.5))
 
 
@@ -13,14 +15,11 @@ def enu_from_ned(ned_m: np.ndarray) -> np.ndarray:
 
 
 def quat_ned_from_body(phi_rad: np.ndarray, theta_rad: np.ndarray, psi_rad: np.ndarray) -> np.ndarray:
-    """Unit quaternion (..., 4) as (x, y, z, w) rotating body FRD into NED, from 3-2-1 Euler angles (rad)."""
-    cr, sr = np.cos(0.5 * phi_rad), np.sin(0.5 * phi_rad)
-    cp, sp = np.cos(0.5 * theta_rad), np.sin(0.5 * theta_rad)
-    cy, sy = np.cos(0.5 * psi_rad), np.sin(0.5 * psi_rad)
-    w = cr * cp * cy + sr * sp * sy
-    x = sr * cp * cy - cr * sp * sy
-    y = cr * sp * cy + sr * cp * sy
-    z = cr * cp * sy - sr * sp * cy
+    """Unit quaternion (..., 4) as (x, y, z, w) rotating body FRD into NED, from 3-2-1 Euler angles (rad).
+
+    Foxglove's component order of :func:`jsbsim_wake.physics.frames.quat_ned_from_body`.
+    """
+    w, x, y, z = frames.quat_ned_from_body(phi_rad, theta_rad, psi_rad)
     return np.stack((x, y, z, w), axis=-1)
 
 

@@ -29,6 +29,7 @@ from mcap.stream_reader import StreamReader
 
 from jsbsim_wake.errors import InputError
 from jsbsim_wake.record import cdr
+from jsbsim_wake.record.mcap_file import MAGIC as _MAGIC
 from jsbsim_wake.record.topics import (
     AUTOPILOT_COLUMNS,
     EVENTS_TOPIC,
@@ -42,7 +43,6 @@ from jsbsim_wake.record.topics import (
     field_name,
     generator_column,
 )
-_MAGIC = b"\x89MCAP0\r\n"
 Columns = dict[str, np.ndarray]
 
 
