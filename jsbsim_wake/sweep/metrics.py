@@ -18,7 +18,7 @@ Kinds (units in the name):
 ``fraction_outside``        fraction of samples with |error| > ``threshold_m`` (trailers)
 ``exceeds``                 1.0 when max |error| > ``threshold_m``, else 0.0; its mean over
                             the runs is the probability of exceedance (trailers)
-``thrust_change_pct``       mean thrust over the window against the solo trim thrust, %
+``thrust_change_pct``       mean thrust over the window against the solo reference, %
 ``fuel_flow_change_pct``    the same for fuel flow (NaN for models without fuel flow)
 ``peak_p_eff_rad_s``        max |p_eff| (the air's effective roll rate), rad/s
 ``max_abs_roll_rad``        max |phi|, rad
