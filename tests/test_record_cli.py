@@ -113,6 +113,17 @@ def test_export_csv_matches_the_reader(run_file: Path, tmp_path: Path) -> None:
     np.testing.assert_array_equal([float(r["n_m"]) for r in rows], state["n_m"])
     meta = json.loads((tmp_path / "csv" / "metadata.json").read_text())
     assert meta["complete"] is True and meta["metadata"]["scenario_name"] == "synthetic"
+    # the per-phase table is the one inspect reports (one definition of "against solo")
+    with (tmp_path / "csv" / "phases.csv").open() as f:
+        phases = list(csv.DictReader(f))
+    doc = json.loads(cli("inspect", str(run_file), "--json").stdout)
+    expected = doc["metrics"]["change_against_solo"]["wing1"]["phases"]
+    mine = [r for r in phases if r["aircraft"] == "wing1"]
+    assert [r["label"] for r in mine] == [p["label"] for p in expected]
+    for r, p in zip(mine, expected):
+        assert float(r["thrust_change_pct"]) == pytest.approx(p["thrust_change_pct"], rel=1e-12)
+        assert float(r["position_rms_m"]) == pytest.approx(p["position_rms_m"], rel=1e-12)
+    assert {r["aircraft"] for r in phases} == {"lead", "wing1"}
 
 
 @pytest.mark.skipif(importlib.util.find_spec("pyarrow") is not None, reason="pyarrow is installed")
