@@ -37,7 +37,8 @@ from jsbsim_wake.errors import InputError
 from jsbsim_wake.scenario import Scenario, load_scenario
 from jsbsim_wake.sim.loop import StepLoop
 from jsbsim_wake.sim.observation import Observation
-from jsbsim_wake.sim.run_summary import RunOptions, RunSummary
+from jsbsim_wake.sim.run_summary import RunOptions
+from jsbsim_wake.sim.summary import RunSummary
 from jsbsim_wake.sim.telemetry import AC
 
 Actions = Mapping[str, Controls]

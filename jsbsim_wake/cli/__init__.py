@@ -13,6 +13,8 @@ from __future__ import annotations
 
 import argparse
 import importlib
+import logging
+import os
 import sys
 from collections.abc import Sequence
 from contextlib import nullcontext
@@ -32,6 +34,7 @@ SUBCOMMANDS: tuple[str, ...] = (
     "export",
     "replay",
     "sweep",
+    "paper",
 )
 
 
@@ -55,6 +58,10 @@ def build_parser() -> argparse.ArgumentParser:
     return parser
 
 
+#: Subcommands that step the co-simulation (their first run compiles the kernels).
+_COMPILING = frozenset({"run", "sweep", "bench"})
+
+
 def main(argv: Sequence[str] | None = None) -> int:
     argv = list(sys.argv[1:] if argv is None else argv)
     # A command that will record starts the recorder's writer process before anything heavy is imported
@@ -66,9 +73,14 @@ def main(argv: Sequence[str] | None = None) -> int:
 
 def _dispatch(argv: list[str], writers: EarlyWriter | None) -> int:
     """Parse and run one command; ``writers`` (``args.writer_factory``) gives an early-started writer."""
+    from jsbsim_wake.startup import COLD_CACHE_MESSAGE, defer_scipy_linalg, kernel_cache_is_cold
+
+    defer_scipy_linalg()
     parser = build_parser()
     args = parser.parse_args(argv)
     args.writer_factory = writers
+    if args.command in _COMPILING and kernel_cache_is_cold():
+        print(COLD_CACHE_MESSAGE, file=sys.stderr, flush=True)
     try:
         return int(args.func(args) or 0)
     except InputError as exc:
@@ -84,5 +96,23 @@ def _dispatch(argv: list[str], writers: EarlyWriter | None) -> int:
         return 0
 
 
+def entry() -> None:  # pragma: no cover  (the console script; ends the process)
+    """The ``jsbsim-wake`` console script: :func:`main`, then exit without interpreter teardown.
+
+    Every command has closed its files when :func:`main` returns (recordings
+    finished, tables written, sockets and clusters closed), so after flushing
+    stdout and stderr nothing is left for the teardown to do but numba's and
+    the other extension modules' clean-up, about 0.3 s.  ``os._exit`` skips it.
+    """
+    code = main()
+    for stream in (sys.stdout, sys.stderr):
+        try:
+            stream.flush()
+        except (BrokenPipeError, OSError, ValueError):
+            pass
+    logging.shutdown()
+    os._exit(code)
+
+
 if __name__ == "__main__":  # pragma: no cover
-    sys.exit(main())
+    entry()

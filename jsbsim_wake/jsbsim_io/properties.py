@@ -28,7 +28,6 @@ from typing import TYPE_CHECKING
 
 from jsbsim_wake import units
 from jsbsim_wake.errors import InputError, ModelError
-from jsbsim_wake.units import KG_PER_LB
 
 if TYPE_CHECKING:  # jsbsim is only needed for type names here
     import jsbsim
@@ -49,7 +48,7 @@ class Unit(enum.Enum):
     PSF = ("lbf/ft^2", units.PA_PER_PSF)
     LBF = ("lbf", units.N_PER_LBF)
     LBF_FT = ("lbf ft", units.NM_PER_LBFFT)
-    LB_S = ("lb/s", KG_PER_LB)
+    LB_S = ("lb/s", units.KG_PER_LB)
     S = ("s", 1.0)
     NORM = ("normalised", 1.0)
     NONE = ("1", 1.0)
@@ -138,7 +137,9 @@ class P:
     LAT_GEOD_RAD = Prop("position/lat-geod-rad", Unit.RAD, _R, "geodetic latitude")
     LON_RAD = Prop("position/long-gc-rad", Unit.RAD, _R,
                    "longitude (geocentric and geodetic longitudes are equal)")
-    ALT_SL_FT = Prop("position/h-sl-ft", Unit.FT, _R, "altitude above mean sea level")
+    ALT_SL_FT = Prop("position/h-sl-ft", Unit.FT, _R,
+                     "height above JSBSim's sea-level radius (not the WGS-84 geodetic height)")
+    GEOD_ALT_FT = Prop("position/geod-alt-ft", Unit.FT, _R, "WGS-84 geodetic height")
     ALT_AGL_FT = Prop("position/h-agl-ft", Unit.FT, _R, "height above the terrain")
     ECEF_X_FT = Prop("position/ecef-x-ft", Unit.FT, _R, "c.m. position, ECEF x")
     ECEF_Y_FT = Prop("position/ecef-y-ft", Unit.FT, _R, "c.m. position, ECEF y")
@@ -259,7 +260,10 @@ class P:
     # --- initial conditions ----------------------------------------------------
     IC_LAT_GEOD_RAD = Prop("ic/lat-geod-rad", Unit.RAD, _RW, "initial geodetic latitude")
     IC_LON_RAD = Prop("ic/long-gc-rad", Unit.RAD, _RW, "initial longitude")
-    IC_ALT_SL_FT = Prop("ic/h-sl-ft", Unit.FT, _RW, "initial altitude above MSL")
+    IC_ALT_SL_FT = Prop("ic/h-sl-ft", Unit.FT, _RW,
+                        "initial height above JSBSim's sea-level radius (not geodetic)")
+    IC_GEOD_ALT_FT = Prop("ic/geod-alt-ft", Unit.FT, _R,
+                          "initial WGS-84 geodetic height (jsbsim 1.3.3 ignores writes: read only)")
     IC_VTAS_FPS = Prop("ic/vt-fps", Unit.FT_S, _RW, "initial true airspeed")
     IC_PSI_RAD = Prop("ic/psi-true-rad", Unit.RAD, _RW, "initial true heading")
     IC_GAMMA_RAD = Prop("ic/gamma-rad", Unit.RAD, _RW, "initial flight-path angle")
@@ -276,7 +280,7 @@ def catalogue() -> tuple[Prop, ...]:
 
 #: What a co-simulation reads from every aircraft at every step.
 PER_STEP_READ: tuple[Prop, ...] = (
-    P.SIM_TIME_S, P.LAT_GEOD_RAD, P.LON_RAD, P.ALT_SL_FT,
+    P.SIM_TIME_S, P.LAT_GEOD_RAD, P.LON_RAD, P.GEOD_ALT_FT,
     P.ECEF_X_FT, P.ECEF_Y_FT, P.ECEF_Z_FT,
     P.V_NORTH_FPS, P.V_EAST_FPS, P.V_DOWN_FPS,
     P.PHI_RAD, P.THETA_RAD, P.PSI_RAD, P.P_RAD_S, P.Q_RAD_S, P.R_RAD_S,

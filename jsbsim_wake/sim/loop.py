@@ -46,9 +46,12 @@ from jsbsim_wake.sim.engine import AircraftSetup, CoSimulation
 from jsbsim_wake.sim.io_layout import pack_controls
 from jsbsim_wake.sim.live_params import LiveParameters
 from jsbsim_wake.sim.observation import N_CTRL
-from jsbsim_wake.sim.run_summary import RunOptions, RunStats, RunSummary, model_text
+from jsbsim_wake.metrics.history import History
+from jsbsim_wake.sim.run_summary import RunOptions, model_text
+from jsbsim_wake.sim.solo import measure_solo_reference
+from jsbsim_wake.sim.summary import RunSummary, summarise
 from jsbsim_wake.sim.script import ScriptTables, TrailerScript
-from jsbsim_wake.sim.step_kernel import control_step, sense_straight
+from jsbsim_wake.sim.step_kernel import SENSE, control_step, sense_straight
 from jsbsim_wake.sim.telemetry import AC
 
 #: Checks other than NaN (limits, the progress callback) run at this fraction of the steps.
@@ -121,7 +124,9 @@ class StepLoop:
         self.ok = True
         self.reason = "not started"
         self.summary: RunSummary | None = None
-        self._stats = RunStats(self.sim.telemetry)
+        #: full-rate copies of the columns the summary and the metrics need (one entry per step)
+        self.history = History(n, self.n_steps, options.history_columns)
+        self._not_finite = False
         self._controllers: dict[int, Callable] = {}
         self._observe = None
         self._wall0 = time.perf_counter()
@@ -208,19 +213,13 @@ class StepLoop:
         self.reason = "running"
         self._progress = progress
         sc, sim = self.scenario, self.sim
-        tel = sim.telemetry
         self._wall0 = time.perf_counter()
         try:
             sim.initialise(sc.atmosphere.wind_ned_mps)
             self.trims = {v.name: capture_trim(v.fdm) for v in sim.vehicles}
-            sim.read_states()
-            sim.couple()
-            self.solo_reference = {}
-            for i, v in enumerate(sim.vehicles):
-                self.solo_reference[v.name] = {"thrust_n": float(tel.aircraft[i, AC.THRUST_N])}
-                ff = float(tel.aircraft[i, AC.FUEL_FLOW_KG_S])
-                if math.isfinite(ff):
-                    self.solo_reference[v.name]["fuel_flow_kg_s"] = ff
+            # thrust and fuel flow of a settled solo state (the trim's fuel flow is stale: NOTES.md)
+            self.solo = measure_solo_reference(sim)
+            self.solo_reference = {name: ref.as_dict() for name, ref in self.solo.items()}
         except RunFault as exc:
             self._open_outputs_safely()
             self._stop(f"trim failed: {exc.reason}", False)
@@ -335,14 +334,16 @@ class StepLoop:
         dt = self.scenario.dt_s
         if self._sense_head is not None:
             self._reads[:] = [g() for g in self._getters]
-            changed = sense_straight(*self._sense_head, t, dt, *self._sense_tail)
+            flags = sense_straight(*self._sense_head, t, dt, *self._sense_tail)
         else:
             sim = self.sim
             sim.read_states()
             sim.couple()
-            changed = control_step(t, dt, sim.telemetry.aircraft, *self._control_tail)
-        if changed:
-            self._phase_events(t)
+            flags = control_step(t, dt, sim.telemetry.aircraft, *self._control_tail)
+        if flags:
+            self._not_finite = bool(flags & SENSE.NOT_FINITE)
+            if flags & SENSE.PHASE_CHANGED:
+                self._phase_events(t)
 
     def _phase_events(self, t: float) -> None:
         ap, rec, sim = self.autopilots, self._recorder, self.sim
@@ -378,7 +379,8 @@ class StepLoop:
             self._stream.update(tel)
             for change in self._stream.take_changes():
                 self._apply_live_change(change, t)
-        if not self._stats.update(t):
+        self.history.append(tel.aircraft)
+        if self._not_finite:
             raise RunFault("diverged: a state is not a number", t)
         if self.steps % CHECK_EVERY_STEPS == 0:
             self._check_limits(t)
@@ -434,26 +436,24 @@ class StepLoop:
         if self.done:
             return
         self.done = True
-        stats = self._stats
-        t_end = stats.t_last
+        dt = self.scenario.dt_s
+        t_end = max(0, self.history.n - 1) * dt
         if self._writer is not None:       # never used (the run stopped before recording)
             self._writer.close()
             self._writer = None
+        recorded = None
         if self._recorder is not None:
             try:
                 self._recorder.event(t_end, LogLevel.INFO if ok else LogLevel.ERROR, f"run stopped: {reason}")
                 self._recorder.finish(reason)
+                recorded = self.options.out_path
             except WakeError as exc:       # the recording failed late: say so, the run is not ok
                 reason, ok = (f"{reason}; {exc}" if not ok else str(exc)), False
         if self._stream is not None:
             self._stream.close()
         self.reason, self.ok = reason, ok
-        solo = getattr(self, "solo_reference", {})
-        tel = self.sim.telemetry
-        self.summary = RunSummary(
-            scenario=self.scenario.name, reason=reason, ok=ok, sim_time_s=t_end,
-            wall_time_s=time.perf_counter() - self._wall0, steps=stats.n, min_separation_m=stats.min_sep,
-            peak_wake_wind_mps=stats.peak_w, peak_p_eff_rad_s=stats.peak_p,
-            station_keeping_rms_m=stats.rms(tel), thrust_change_pct=stats.thrust_change(tel, solo),
-            out_path=self.options.out_path if self._recorder is not None else None,
+        self.summary = summarise(
+            scenario=self.scenario.name, reason=reason, ok=ok, wall_time_s=time.perf_counter() - self._wall0,
+            dt_s=dt, history=self.history, names=self.sim.telemetry.names, solo=getattr(self, "solo", {}),
+            phase_names={n: s.phase_names for n, s in self.trailer_scripts.items()}, out_path=recorded,
             backpressure=self._recorder.backpressure if self._recorder is not None else None)

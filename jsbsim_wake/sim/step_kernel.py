@@ -9,11 +9,15 @@ so that no Python runs per aircraft or per pair.  In path mode the bridge is
 Python-driven (:class:`~jsbsim_wake.sim.path_bridge.PathBridge`), and the
 loop calls :func:`control_step` after it instead.
 
-Both return True when any aircraft's script phase changed at this step (the
-loop then logs the event).
+Both return :class:`SENSE` flags: a script phase changed at this step (the
+loop logs the event), a state is not a number (the loop stops the run after
+recording the step).
 """
 
 from __future__ import annotations
+
+import math
+from enum import IntEnum
 
 from numba import njit
 
@@ -23,6 +27,13 @@ from jsbsim_wake.sim.bridge import bridge_step
 from jsbsim_wake.sim.io_layout import pack_controls, pack_wake, raw_from_reads
 from jsbsim_wake.sim.script import script_commands
 from jsbsim_wake.sim.telemetry import AC
+
+
+class SENSE(IntEnum):
+    """Bits of what :func:`control_step` and :func:`sense_straight` return."""
+
+    PHASE_CHANGED = 1
+    NOT_FINITE = 2
 
 
 @njit(cache=True)
@@ -38,12 +49,11 @@ def control_step(t_s, dt_s, rows, role_code, start_m, moves, n_moves, phase_star
     <jsbsim_wake.sim.script.ScriptTables.kernel_args>`; ``leader_index`` ..
     ``controls`` the :class:`~jsbsim_wake.control.pack.Autopilots` arrays;
     ``phases``/``prev_phases`` (n,) int64.  ``writes`` receives the controls
-    and the wake (``gust_ned_fps``, ``rates_eff``).  Returns whether a phase
-    changed.
+    and the wake (``gust_ned_fps``, ``rates_eff``).  Returns :class:`SENSE` flags.
     """
     script_commands(t_s, role_code, start_m, moves, n_moves, phase_starts_s, n_phases,
                     leader_starts_s, leader_commands, leader_phase_of, n_leader, commands, phases)
-    changed = False
+    flags = 0
     for i in range(rows.shape[0]):
         if role_code[i] == RoleCode.TRAILER:
             rows[i, AC.CMD_X_M] = commands[i, CMD.X_M]
@@ -53,11 +63,14 @@ def control_step(t_s, dt_s, rows, role_code, start_m, moves, n_moves, phase_star
         else:
             rows[i, AC.PHASE] = -1.0
         if phases[i] != prev_phases[i]:
-            changed = True
+            flags |= SENSE.PHASE_CHANGED
+        for c in range(AC.N_M, AC.R_RAD_S + 1):
+            if not math.isfinite(rows[i, c]):
+                flags |= SENSE.NOT_FINITE
     autopilot_step(rows, leader_index, role_code, gains, trim, ap_state, commands, dt_s, controls)
     pack_controls(controls, write_map, writes)
     pack_wake(gust_ned_fps, rates_eff, write_map, writes)
-    return changed
+    return flags
 
 
 @njit(cache=True)
