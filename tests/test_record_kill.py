@@ -189,8 +189,11 @@ def test_a_run_whose_writer_is_killed_stops_with_a_run_fault(tmp_path: Path) -> 
 
     def kill_at_3_s(t_s: float, total_s: float) -> None:
         if t_s >= 3.0 and writers[0].pid is None and not killed:
+            # the loop flies 3 s in a few tens of milliseconds: let the writer finish starting first
+            runner.loop._recorder._check_started()
             killed.append(True)
             os.kill(pids[0], signal.SIGKILL)
+            runner.loop._recorder._process.wait(timeout=30)    # dead before the next hand-off
 
     killed: list[bool] = []
     runner = Runner(load_scenario("formation"), RunOptions(duration_s=8.0, out_path=path, writer_factory=factory))
