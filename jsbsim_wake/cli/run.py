@@ -22,14 +22,16 @@ def _progress_printer(enabled: bool):
 
 def run(args: argparse.Namespace) -> int:
     from jsbsim_wake.scenario import load_scenario
+    from jsbsim_wake.cli.foxglove_args import foxglove_config
     from jsbsim_wake.cli.mavlink_args import mavlink_config
     from jsbsim_wake.sim.run import RunOptions, Runner, default_out_path
 
     scenario = load_scenario(args.scenario)
     stream = mavlink_config(args)
+    live = foxglove_config(args)
     speed = args.speed
-    if speed is None and stream is not None:
-        speed = 1.0          # streaming implies wall-clock pacing
+    if speed is None and (stream is not None or live is not None):
+        speed = 1.0          # streaming or serving live implies wall-clock pacing
     if args.no_record:
         out = None
     elif args.out is not None:
@@ -39,8 +41,11 @@ def run(args: argparse.Namespace) -> int:
         out.parent.mkdir(parents=True, exist_ok=True)
     options = RunOptions(duration_s=args.duration, wake=not args.no_wake, out_path=out,
                          record_rate_hz=args.record_rate, stream=stream, speed=speed,
-                         verbose=args.verbose)
+                         verbose=args.verbose, live=live)
     runner = Runner(scenario, options)
+    if runner.live_url is not None and not args.quiet:
+        print(f"foxglove: serving {runner.live_url} (Foxglove: Open connection -> Foxglove WebSocket)",
+              file=sys.stderr, flush=True)
     show = _progress_printer(sys.stderr.isatty() and not args.quiet)
     summary = runner.run(progress=show)
     if show is not None:
@@ -73,11 +78,13 @@ def register(sub: argparse._SubParsersAction) -> None:
     p.add_argument("--record-rate", type=float, metavar="HZ", help="decimate the recording to HZ")
     p.add_argument("--no-wake", action="store_true", help="switch the wake coupling off")
     p.add_argument("--speed", type=float, metavar="X", help="pace to X times the wall clock "
-                   "(default: as fast as possible; 1 when streaming MAVLink)")
+                   "(default: as fast as possible; 1 when streaming MAVLink or serving Foxglove)")
     p.add_argument("--quiet", action="store_true", help="no progress bar and no summary")
     p.add_argument("--verbose", action="store_true", help="show JSBSim's console output")
     from jsbsim_wake.cli.mavlink_args import add_mavlink_arguments
     add_mavlink_arguments(p)
+    from jsbsim_wake.cli.foxglove_args import add_foxglove_arguments
+    add_foxglove_arguments(p)
     p.set_defaults(func=run)
     s = sub.add_parser("scenarios", help="list the bundled scenarios")
     s.set_defaults(func=list_scenarios)

@@ -52,6 +52,11 @@ def send_frame(fd: int, kind: Frame, *payload: bytes | memoryview) -> None:
         write_all(fd, part)
 
 
+def frame_bytes(kind: Frame, *payload: bytes) -> bytes:
+    """One whole frame as bytes (for a writer that must hand it over in one non-blocking write)."""
+    return _HEADER.pack(int(kind), sum(len(p) for p in payload)) + b"".join(payload)
+
+
 def rows_header(rows: int) -> bytes:
     return _ROWS.pack(rows)
 

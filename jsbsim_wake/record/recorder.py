@@ -73,8 +73,8 @@ def _decimation(dt_s: float, record_rate_hz: float | None) -> int:
     return every
 
 
-def _start_writer() -> subprocess.Popen:
-    """Start the writer process with SIGINT ignored from its first instruction.
+def start_child(module: str = "jsbsim_wake.record.writer") -> subprocess.Popen:
+    """Start the writer process (or another child ``module`` fed the same way) with SIGINT ignored from its first instruction.
 
     The parent decides how a run ends (a Ctrl-C becomes the finish reason
     "interrupted"), so the writer must survive the SIGINT a terminal sends to
@@ -83,7 +83,7 @@ def _start_writer() -> subprocess.Popen:
     spawn (only the main thread may set handlers; elsewhere the writer sets it
     itself as soon as it runs).
     """
-    argv = [sys.executable, "-m", "jsbsim_wake.record.writer"]
+    argv = [sys.executable, "-m", module]
     if threading.current_thread() is not threading.main_thread():
         return subprocess.Popen(argv, stdin=subprocess.PIPE, stdout=subprocess.PIPE, bufsize=0, close_fds=True)
     previous = signal.signal(signal.SIGINT, signal.SIG_IGN)
@@ -103,7 +103,7 @@ class WriterProcess:
     """
 
     def __init__(self) -> None:
-        self._process: subprocess.Popen | None = _start_writer()
+        self._process: subprocess.Popen | None = start_child()
 
     def _take(self) -> subprocess.Popen:
         process, self._process = self._process, None
@@ -209,7 +209,7 @@ class Recorder:
                 "world_frame": "world = ENU at the VL origin (x east, y north, z up); <name> = body FRD",
             },
         }
-        process = _start_writer() if writer is None else writer._take()
+        process = start_child() if writer is None else writer._take()
         recorder = cls(path, process, telemetry, every, rows_per_block)
         recorder._enlarge_pipe()
         # The pipe holds the HELLO frame until the writer reads it; its READY is read at the first reply.

@@ -25,12 +25,12 @@ from typing import Any, BinaryIO
 import numpy as np
 
 from jsbsim_wake import __version__
-from jsbsim_wake.record import blockfmt, cdr
+from jsbsim_wake.record import blockfmt
+from jsbsim_wake.record.channels import log_message, message_encoding, schema_record
 from jsbsim_wake.record.encode import BlockEncoder, RunLayout
 from jsbsim_wake.record.encode_fast import EncodedBlock, FastBlockEncoder
 from jsbsim_wake.record.mcap_file import McapFile, message_record
 from jsbsim_wake.record.protocol import Frame, Reply, read_frame, split_rows
-from jsbsim_wake.record.schemas import schema_text
 from jsbsim_wake.record.topics import (
     EVENTS_TOPIC,
     LOST_PARENT_REASON,
@@ -42,8 +42,6 @@ from jsbsim_wake.sim.telemetry import AC, PAIR
 
 #: Frames the writer may hold in memory before the parent has to wait.
 QUEUE_BLOCKS = 128
-
-_LOG_TEMPLATE = '{"timestamp":{"sec":%d,"nsec":%d},"level":%d,"message":%s,"name":"jsbsim_wake","file":"","line":0}'
 
 
 class McapRun:
@@ -69,9 +67,9 @@ class McapRun:
         n = self._layout.n_aircraft
         self._shapes = ((n, len(AC)), (n, n, len(PAIR)), (n, 2, 2, 3))
         self._file = McapFile(stream, library=f"jsbsim-wake {__version__}")
-        schema_ids = {s.value: self._file.add_schema(*_schema_record(s)) for s in SchemaName}
+        schema_ids = {s.value: self._file.add_schema(*schema_record(s)) for s in SchemaName}
         self._channels = {
-            topic: self._file.add_channel(topic, _message_encoding(SchemaName(schema)), schema_ids[schema])
+            topic: self._file.add_channel(topic, message_encoding(SchemaName(schema)), schema_ids[schema])
             for topic, schema in self._layout.topics()
         }
         self._file.add_metadata(RUN_METADATA_NAME, hello["metadata"])
@@ -123,8 +121,7 @@ class McapRun:
         channel = self._channels[EVENTS_TOPIC]
         for t_s, level, message in json.loads(payload):
             t_ns = int(round(float(t_s) * 1e9)) + self._layout.start_time_ns
-            body = _LOG_TEMPLATE % (*divmod(t_ns, 1_000_000_000), int(level), json.dumps(str(message)))
-            self._events.append((channel, t_ns, message_record(channel, t_ns, body.encode())))
+            self._events.append((channel, t_ns, message_record(channel, t_ns, log_message(t_ns, level, message))))
 
     def flush(self) -> None:
         self._write_chunk(None)
@@ -141,17 +138,6 @@ class McapRun:
         })
         self._file.finish()
         self._stream.flush()
-
-
-def _schema_record(name: SchemaName) -> tuple[str, str, bytes]:
-    """(name, encoding, data) of the Schema record of ``name``: ros2msg for the data topics, else JSON Schema."""
-    if name in cdr.ROS2_TYPE:
-        return cdr.ROS2_TYPE[name], cdr.SCHEMA_ENCODING, cdr.schema_text(name)
-    return name.value, "jsonschema", schema_text(name)
-
-
-def _message_encoding(name: SchemaName) -> str:
-    return cdr.MESSAGE_ENCODING if name in cdr.ROS2_TYPE else "json"
 
 
 def _as_block(records: list[tuple[int, int, bytes]]) -> EncodedBlock:

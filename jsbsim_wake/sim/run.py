@@ -42,6 +42,7 @@ class RunOptions:
     record_rate_hz: float | None = None
     stream: object | None = None        #: jsbsim_wake.cli.mavlink_args.MavlinkConfig
     speed: float | None = None          #: wall-clock pacing factor; None: as fast as possible
+    live: object | None = None          #: jsbsim_wake.live.LiveConfig: serve the run live in Foxglove
     verbose: bool = False
 
 
@@ -59,6 +60,7 @@ class RunSummary:
     station_keeping_rms_m: dict[str, float]
     thrust_change_pct: dict[str, float]
     out_path: Path | None
+    live: object | None = None      #: jsbsim_wake.live.LiveStats of a run served live
 
     @property
     def realtime_factor(self) -> float:
@@ -81,6 +83,8 @@ class RunSummary:
                          f"mean thrust {dthrust:+.1f}% against solo trim")
         if self.out_path is not None:
             lines.append(f"recorded        {self.out_path}")
+        if self.live is not None:
+            lines.append(f"foxglove        {self.live.text()}")
         return "\n".join(lines)
 
 
@@ -112,6 +116,7 @@ class Runner:
                 raise InputError(f"aircraft[{i}].gains: {exc}") from None
         self._recorder = None
         self._stream = None
+        self._live = None
         self.scenario_sysids = {a.name: (a.sysid or i + 1) for i, a in enumerate(scenario.aircraft)}
         self.sysids = tuple(self.scenario_sysids.values())
         if options.stream is not None:
@@ -121,7 +126,17 @@ class Runner:
             from jsbsim_wake.record import recorder
             recorder._check_path(Path(options.out_path))
             recorder._decimation(scenario.dt_s, options.record_rate_hz)
-        self._build()
+        self._live_process = None
+        if options.live is not None:
+            # start the live server process now: its start-up (SDK, compiled kernel) overlaps the FDM loading
+            from jsbsim_wake.live.sink import LiveProcess
+            self._live_process = LiveProcess()
+        try:
+            self._build()
+        except BaseException:
+            if self._live_process is not None:
+                self._live_process.close()
+            raise
         self._writer = None
         if options.out_path is not None:
             # start the recorder's writer process now: its start-up overlaps the trim
@@ -129,6 +144,36 @@ class Runner:
             self._writer = WriterProcess()
         if options.stream is not None:
             self._stream = options.stream.open_streamer(self.sim.telemetry, self.scenario_sysids)
+        # one start time for every sink: live and recorded messages carry the same log times
+        self._start_time_utc = datetime.now(timezone.utc)
+        if options.live is not None:
+            self._open_live()
+
+    def _open_live(self) -> None:
+        """Start the live Foxglove server (InputError if it cannot listen); stop the other outputs if so."""
+        from jsbsim_wake.live import LiveSink
+        from jsbsim_wake.record import RunMetadata
+        sc = self.scenario
+        meta = RunMetadata(scenario_name=sc.name, scenario_text=sc.source_text,
+                           coupling_model=_model_text(sc, self.options), start_time_utc=self._start_time_utc,
+                           spans_m=dict(self.spans_m),
+                           phase_names={n: tuple(s.phase_names) for n, s in self.trailer_scripts.items()})
+        try:
+            self._live = LiveSink.open(self.options.live, telemetry=self.sim.telemetry, metadata=meta,
+                                       dt_s=sc.dt_s, process=self._live_process)
+        except BaseException:
+            if self._writer is not None:
+                self._writer.close()
+                self._writer = None
+            if self._stream is not None:
+                self._stream.close()
+                self._stream = None
+            raise
+
+    @property
+    def live_url(self) -> str | None:
+        """The address of the live Foxglove server (``ws://host:port``), if the run is served live."""
+        return self._live.url if self._live is not None else None
 
     # --------------------------------------------------------------- set-up
     def _build(self) -> None:
@@ -181,7 +226,7 @@ class Runner:
             phase_names = {name: tuple(s.phase_names) for name, s in self.trailer_scripts.items()}
             meta = RunMetadata(
                 scenario_name=sc.name, scenario_text=sc.source_text, coupling_model=_model_text(sc, opts),
-                spans_m=dict(self.spans_m), phase_names=phase_names,
+                start_time_utc=self._start_time_utc, spans_m=dict(self.spans_m), phase_names=phase_names,
                 solo_reference=self._solo_reference if hasattr(self, "_solo_reference") else {},
                 extra={"dt_s": repr(sc.dt_s), "wake": "on" if opts.wake else "off",
                        **sysids_metadata(tel.names, self.sysids)})
@@ -255,16 +300,15 @@ class Runner:
                     row[AC.PHASE] = phase if kind == "trailer" else -1
                     if phase != phases[i]:
                         phases[i] = phase
-                        if self._recorder is not None and step > 0:
-                            names = (self.trailer_scripts[sim.vehicles[i].name].phase_names
-                                     if kind == "trailer" else self.leader_script.phase_names)
-                            self._recorder.event(t, LogLevel.INFO,
-                                                 f"{sim.vehicles[i].name}: phase {names[phase]!r}")
+                        if step > 0:
+                            self._phase_event(t, i, kind, phase)
                     sim.vehicles[i].write_controls(c.aileron, c.elevator, c.rudder, c.throttle)
                 if self._recorder is not None:
                     self._recorder.record(tel)
                 if self._stream is not None:
                     self._stream.update(tel)
+                if self._live is not None:
+                    self._live.update(tel)
                 stats.update(t)
                 if not np.isfinite(rows[:, AC.N_M:AC.R_RAD_S + 1]).all():
                     raise RunFault("diverged: a state is not a number", t)
@@ -285,6 +329,15 @@ class Runner:
         except Exception as exc:  # a crash inside one FDM or a controller: stop cleanly, keep the record
             reason, ok = f"error: {type(exc).__name__}: {exc}", False
         return self._stop(reason, ok, wall0, stats)
+
+    def _phase_event(self, t: float, i: int, kind: str, phase: int) -> None:
+        name = self.sim.vehicles[i].name
+        names = self.trailer_scripts[name].phase_names if kind == "trailer" else self.leader_script.phase_names
+        message = f"{name}: phase {names[phase]!r}"
+        if self._recorder is not None:
+            self._recorder.event(t, LogLevel.INFO, message)
+        if self._live is not None:
+            self._live.event(t, LogLevel.INFO, message)
 
     def _open_outputs_safely(self) -> None:
         try:
@@ -324,6 +377,10 @@ class Runner:
                 reason, ok = (f"{reason}; {exc}" if not ok else str(exc)), False
         if self._stream is not None:
             self._stream.close()
+        live = None
+        if self._live is not None:
+            self._live.event(t_end, LogLevel.INFO if ok else LogLevel.ERROR, f"run stopped: {reason}")
+            live = self._live.close()
         solo = getattr(self, "_solo_reference", {})
         return RunSummary(
             scenario=self.scenario.name, reason=reason, ok=ok, sim_time_s=t_end,
@@ -331,7 +388,7 @@ class Runner:
             peak_wake_wind_mps=stats.peak_w, peak_p_eff_rad_s=stats.peak_p,
             station_keeping_rms_m=stats.rms(self.sim.telemetry),
             thrust_change_pct=stats.thrust_change(self.sim.telemetry, solo),
-            out_path=self.options.out_path)
+            out_path=self.options.out_path, live=live)
 
 
 class _Stats:

@@ -1,0 +1,147 @@
+"""The live server process: a Foxglove WebSocket server fed with blocks of telemetry rows.
+
+Run as ``python -m jsbsim_wake.live.server`` by :class:`~jsbsim_wake.live.sink.LiveSink`,
+which talks to it over stdin/stdout with the recorder's framing
+(:mod:`jsbsim_wake.record.protocol`): HELLO (JSON: address, run layout), then
+BLOCK and EVENTS frames, then FINISH or EOF (the parent has gone).  Replies
+are lines: ``ready PORT`` once it listens and every channel is declared, or
+``error REASON`` (e.g. the port is in use), after which it exits.
+
+It runs the official SDK (``foxglove.start_server``) in a context of its
+own.  The SDK keeps a bounded queue per client and drops the oldest data
+message when it is full, so a slow client costs this process nothing but
+the encoding; the engine never waits for this process either (the sink
+drops a block the pipe cannot take at once).  Encoding happens here, not in
+the engine's process: it costs about as much as a co-simulation step.
+SIGINT is ignored (the parent decides how a run ends).
+"""
+
+from __future__ import annotations
+
+import json
+import logging
+import os
+import signal
+import sys
+import time
+from typing import Any, BinaryIO
+
+from jsbsim_wake.record.protocol import Frame, Reply, read_frame
+
+#: Messages the SDK buffers per client before it drops the oldest data message.
+CLIENT_BACKLOG_MESSAGES = 1024
+#: After the run's last frame the server stays up this long, s, so that its clients receive what is queued.
+FINISH_LINGER_S = 0.25
+
+
+def _one_line(exc: BaseException) -> str:
+    text = " ".join(str(exc).split()) or type(exc).__name__
+    return text.removeprefix("FoxgloveError: ")
+
+
+def serve(stdin: BinaryIO, reply_fd: int) -> int:
+    """Serve one run (see the module docstring); returns the exit status."""
+
+    def reply(line: bytes) -> None:
+        os.write(reply_fd, line + b"\n")
+
+    # The process may be started before its run is known (LiveProcess): load the SDK and the kernel meanwhile.
+    import foxglove
+
+    from jsbsim_wake.record import blockfmt
+
+    blockfmt.load_kernel()
+    first = read_frame(stdin)
+    if first is None or first[0] is not Frame.HELLO:
+        return 1
+    hello: dict[str, Any] = json.loads(first[1])
+
+    # The SDK reports client hang-ups and the like through Python logging; they are no news to the user.
+    logging.getLogger("foxglove").addHandler(logging.NullHandler())
+    logging.getLogger("foxglove").propagate = False
+    context = foxglove.Context()
+    try:
+        server = foxglove.start_server(name=hello["server_name"], host=hello["host"], port=int(hello["port"]),
+                                       context=context, message_backlog_size=CLIENT_BACKLOG_MESSAGES)
+    except (RuntimeError, OSError, ValueError) as exc:
+        reply(Reply.ERROR + b" " + _one_line(exc).encode())
+        return 2
+    try:
+        return _serve_run(stdin, reply, hello, context, server)
+    finally:
+        server.stop()
+
+
+def _serve_run(stdin: BinaryIO, reply, hello: dict[str, Any], context, server) -> int:
+    import foxglove
+    import numpy as np
+
+    from jsbsim_wake.record.channels import log_message, message_encoding, schema_record
+    from jsbsim_wake.record.encode import RunLayout
+    from jsbsim_wake.record.protocol import split_rows
+    from jsbsim_wake.record.topics import SchemaName
+    from jsbsim_wake.sim.telemetry import AC, PAIR
+
+    layout = RunLayout(
+        names=tuple(hello["names"]),
+        leader_index=tuple(int(i) for i in hello["leader_index"]),
+        start_time_ns=int(hello["start_time_ns"]),
+        spans_m={k: float(v) for k, v in hello["spans_m"].items()},
+        phase_names={k: tuple(v) for k, v in hello["phase_names"].items()},
+    )
+    channels = []
+    for topic, schema in layout.topics():
+        name, encoding, data = schema_record(SchemaName(schema))
+        channels.append(foxglove.Channel(topic, message_encoding=message_encoding(SchemaName(schema)),
+                                         schema=foxglove.Schema(name=name, encoding=encoding, data=data),
+                                         context=context).base)
+    from jsbsim_wake.live.encoding import LiveEncoder
+
+    # READY only once the encoder is ready: the first blocks must not wait in the pipe for it
+    encoder = LiveEncoder(layout)
+    reply(Reply.READY + b" " + str(server.port).encode())
+    events = channels[encoder.events_channel]
+    n = layout.n_aircraft
+    shapes = ((n, len(AC)), (n, n, len(PAIR)), (n, 2, 2, 3))
+    while True:
+        frame = read_frame(stdin)
+        if frame is None:
+            return 0
+        if frame[0] is Frame.FINISH:
+            time.sleep(FINISH_LINGER_S)   # let the clients' queues drain (the last block, "run stopped")
+            return 0
+        kind, payload = frame
+        if kind is Frame.BLOCK:
+            if not any(channel.has_sinks() for channel in channels):
+                continue            # nobody subscribes: nothing to encode
+            rows, data = split_rows(payload)
+            arrays, offset = [], 0
+            for shape in shapes:
+                count = rows * int(np.prod(shape))
+                arrays.append(np.frombuffer(data, dtype=np.float64, count=count, offset=offset)
+                              .reshape((rows, *shape)))
+                offset += count * 8
+            for channel, t_ns, body in encoder.encode(*arrays):
+                channels[channel].log(body, t_ns, None)
+        elif kind is Frame.EVENTS:
+            for t_s, level, message in json.loads(payload):
+                t_ns = int(round(float(t_s) * 1e9)) + layout.start_time_ns
+                events.log(log_message(t_ns, level, message), t_ns, None)
+
+
+def main() -> int:
+    signal.signal(signal.SIGINT, signal.SIG_IGN)
+    # Replies go to the original stdout; anything printed by accident goes to stderr instead.
+    reply_fd = os.dup(1)
+    os.dup2(2, 1)
+    sys.stdout = sys.stderr
+    stdin = os.fdopen(os.dup(0), "rb", buffering=1 << 16)
+    return serve(stdin, reply_fd)
+
+
+if __name__ == "__main__":
+    status = main()
+    # The server is stopped and nothing is left to flush but stderr; skip the interpreter's teardown
+    # (numba's alone takes about half a second, which the engine would wait for at the end of its run).
+    sys.stderr.flush()
+    os._exit(status)

@@ -1,0 +1,308 @@
+"""The engine's side of the live Foxglove view: a per-step sink that never makes the lockstep wait.
+
+:meth:`LiveSink.update` copies the three telemetry arrays into row buffers
+(three small memcpys, no allocation); every ``1 / rate_hz`` of simulated
+time the block of rows goes to the server process
+(:mod:`jsbsim_wake.live.server`) in one non-blocking pipe write.  If the pipe
+cannot take it (the server is behind: a busy machine, a run far faster than
+real time) the block is dropped and counted, never waited for; a block
+written in part is completed at the next hand-off, and the blocks in between
+are dropped.  All encoding happens in the server process.
+
+A server that dies during the run ends the live view, not the run: the loss
+is counted, stated in :meth:`LiveSink.close`'s stats, and the run goes on.
+"""
+
+from __future__ import annotations
+
+import fcntl
+import importlib.util
+import json
+import os
+import re
+import select
+import subprocess
+import time
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+
+from jsbsim_wake.errors import InputError, RunFault
+from jsbsim_wake.live.config import LiveConfig
+from jsbsim_wake.record.metadata import LogLevel, RunMetadata
+from jsbsim_wake.record.protocol import Frame, Reply, frame_bytes, rows_header, send_frame
+from jsbsim_wake.record.recorder import start_child
+from jsbsim_wake.sim.telemetry import Telemetry
+
+#: How long the server process may take to listen and declare its channels, s (it imports the SDK and numpy).
+START_TIMEOUT_S = 60.0
+#: How long :meth:`LiveSink.close` waits for the server process to exit before it is killed, s.
+STOP_TIMEOUT_S = 10.0
+#: The pipe holds at least this many blocks (the server may lag that much before blocks are dropped).
+PIPE_BLOCKS = 8
+_NAME = re.compile(r"^[A-Za-z0-9_.-]+$")
+_F_SETPIPE_SZ = 1031   # Linux fcntl; elsewhere the default pipe size is used
+_HEADER_BYTES = 5 + 4  # frame kind + length, then the row count
+
+
+@dataclass(frozen=True)
+class LiveStats:
+    """What the sink handed to the server during a run."""
+
+    url: str
+    blocks_sent: int
+    blocks_dropped: int         #: the server was behind (pipe full), or gone
+    server_lost: str | None     #: why the server stopped during the run, if it did
+
+    def text(self) -> str:
+        lost = f"; the server stopped during the run: {self.server_lost}" if self.server_lost else ""
+        return (f"served {self.url}: {self.blocks_sent} blocks handed over, "
+                f"{self.blocks_dropped} dropped{lost}")
+
+
+def block_rows(dt_s: float, rate_hz: float) -> int:
+    """Rows per block: steps of ``dt_s`` (s) per ``1 / rate_hz`` (Hz), at least 1."""
+    return max(1, round(1.0 / (dt_s * rate_hz)))
+
+
+class LiveProcess:
+    """A server process started ahead of :meth:`LiveSink.open`, so that its start-up overlaps the engine's.
+
+    It loads the SDK, numpy and the compiled kernel (about a second) and
+    then waits for its run.  Hand it to :meth:`LiveSink.open` once;
+    :meth:`close` stops it unused (idempotent).
+    """
+
+    def __init__(self) -> None:
+        _require_sdk()
+        self._process: subprocess.Popen | None = start_child("jsbsim_wake.live.server")
+
+    def _take(self) -> subprocess.Popen:
+        process, self._process = self._process, None
+        if process is None:
+            raise ValueError("live server process already used or closed")
+        return process
+
+    def close(self) -> None:
+        if self._process is not None:
+            _stop(self._take(), kill=True)
+
+    def __enter__(self) -> "LiveProcess":
+        return self
+
+    def __exit__(self, *exc: object) -> None:
+        self.close()
+
+
+class LiveSink:
+    """Serves one run live in Foxglove; open with :meth:`open`, then :meth:`update` once per step."""
+
+    def __init__(self, config: LiveConfig, process: subprocess.Popen, port: int, telemetry: Telemetry,
+                 rows_per_block: int) -> None:
+        self.config = config
+        self.port = port
+        self._process = process
+        self._fd = process.stdin.fileno()  # type: ignore[union-attr]
+        self._rows_per_block = rows_per_block
+        self._ac_buf = np.empty((rows_per_block, *telemetry.aircraft.shape))
+        self._pair_buf = np.empty((rows_per_block, *telemetry.pairs.shape))
+        self._fil_buf = np.empty((rows_per_block, *telemetry.filaments_ned_m.shape))
+        self._row = 0
+        self._pending: memoryview | None = None   # the unwritten tail of a frame
+        self._sent = 0
+        self._dropped = 0
+        self._lost: str | None = None
+        self._closed = False
+
+    @classmethod
+    def open(cls, config: LiveConfig, *, telemetry: Telemetry, metadata: RunMetadata, dt_s: float,
+             process: LiveProcess | None = None) -> "LiveSink":
+        """Start the server process and wait until it listens with every channel declared.
+
+        ``metadata`` gives the start time (message log times are
+        ``start_time_ns + t_s``, as in the recording), the spans and the phase
+        names; ``dt_s`` is the step, s.  Raises :class:`InputError` naming the
+        address when the server cannot listen there (the port is in use, the
+        host is not this machine's) or an aircraft name cannot be a topic, and
+        :class:`RunFault` when the server process does not start.  ``process``,
+        started earlier with :class:`LiveProcess`, is used (or stopped, on
+        error) instead of starting one now.
+        """
+        try:
+            return cls._open(config, telemetry, metadata, dt_s, process)
+        finally:
+            if process is not None:
+                process.close()      # a no-op once _open has taken it
+
+    @classmethod
+    def _open(cls, config: LiveConfig, telemetry: Telemetry, metadata: RunMetadata, dt_s: float,
+              process: LiveProcess | None) -> "LiveSink":
+        _require_sdk()
+        for name in telemetry.names:
+            if not _NAME.match(name):
+                raise InputError(f"aircraft name {name!r}: use letters, digits, '_', '.', '-' only")
+        hello = {
+            "host": config.host,
+            "port": config.port,
+            "server_name": f"jsbsim-wake {metadata.scenario_name}",
+            "names": list(telemetry.names),
+            "leader_index": [int(i) for i in telemetry.leader_index],
+            "start_time_ns": metadata.start_time_ns,
+            "spans_m": {k: float(v) for k, v in metadata.spans_m.items()},
+            "phase_names": {k: list(v) for k, v in metadata.phase_names.items()},
+        }
+        child = start_child("jsbsim_wake.live.server") if process is None else process._take()
+        try:
+            send_frame(child.stdin.fileno(), Frame.HELLO, json.dumps(hello).encode())  # type: ignore[union-attr]
+            answer = _read_line(child, START_TIMEOUT_S)
+        except OSError:
+            answer = b""
+        if not answer.startswith(Reply.READY):
+            _stop(child, kill=True)
+            if answer.startswith(Reply.ERROR):
+                detail = answer.removeprefix(Reply.ERROR).strip().decode(errors="replace")
+                raise InputError(f"foxglove server on {config.address}: {detail}")
+            raise RunFault(f"foxglove server on {config.address}: the server process did not start")
+        port = int(answer.split()[1])
+        sink = cls(config, child, port, telemetry, block_rows(dt_s, config.rate_hz))
+        sink._prepare_pipe()
+        return sink
+
+    def _prepare_pipe(self) -> None:
+        block_bytes = 8 * (self._ac_buf.size + self._pair_buf.size + self._fil_buf.size) + _HEADER_BYTES
+        try:
+            max_size = int(Path("/proc/sys/fs/pipe-max-size").read_text())
+            fcntl.fcntl(self._fd, _F_SETPIPE_SZ, min(max_size, max(1 << 16, PIPE_BLOCKS * block_bytes)))
+        except (OSError, ValueError):
+            pass
+        os.set_blocking(self._fd, False)
+
+    @property
+    def url(self) -> str:
+        """The address a Foxglove client opens (``ws://host:port``)."""
+        host = f"[{self.config.host}]" if ":" in self.config.host else self.config.host
+        return f"ws://{host}:{self.port}"
+
+    @property
+    def rows_per_block(self) -> int:
+        return self._rows_per_block
+
+    def update(self, telemetry: Telemetry) -> None:
+        """Buffer the current step (hot path: three array copies; a non-blocking hand-off once per block)."""
+        row = self._row
+        self._ac_buf[row] = telemetry.aircraft
+        self._pair_buf[row] = telemetry.pairs
+        self._fil_buf[row] = telemetry.filaments_ned_m
+        row += 1
+        if row == self._rows_per_block:
+            self._row = 0
+            self._hand_off(row)
+        else:
+            self._row = row
+
+    def event(self, t_s: float, level: LogLevel, message: str) -> None:
+        """Log an event at simulated time ``t_s`` (s) on ``/events`` (dropped if the server is behind)."""
+        payload = json.dumps([(float(t_s), int(level), str(message))]).encode()
+        self._offer(frame_bytes(Frame.EVENTS, payload))
+
+    def close(self) -> LiveStats:
+        """Hand over the last rows, stop the server (its clients see the connection close); idempotent."""
+        if not self._closed:
+            self._closed = True
+            if self._row:
+                self._hand_off(self._row)
+                self._row = 0
+            self._finish()
+        return LiveStats(self.url, self._sent, self._dropped, self._lost)
+
+    def __enter__(self) -> "LiveSink":
+        return self
+
+    def __exit__(self, *exc: object) -> None:
+        self.close()
+
+    # ------------------------------------------------------------------ pipe
+    def _hand_off(self, rows: int) -> None:
+        frame = frame_bytes(Frame.BLOCK, rows_header(rows), self._ac_buf[:rows].tobytes(),
+                       self._pair_buf[:rows].tobytes(), self._fil_buf[:rows].tobytes())
+        if self._offer(frame):
+            self._sent += 1
+        else:
+            self._dropped += 1
+
+    def _offer(self, frame: bytes) -> bool:
+        """Write ``frame`` now, or what the pipe takes of it; False (nothing written) if it is busy or gone."""
+        if self._lost is not None:
+            return False
+        try:
+            if self._pending is not None:
+                written = os.write(self._fd, self._pending)
+                self._pending = self._pending[written:] if written < len(self._pending) else None
+                if self._pending is not None:
+                    return False
+            written = os.write(self._fd, frame)
+        except BlockingIOError:
+            return False
+        except OSError as exc:       # the server process has gone
+            self._lost = self._why_lost(exc)
+            return False
+        if written < len(frame):
+            self._pending = memoryview(frame)[written:]
+        return True
+
+    def _why_lost(self, exc: OSError) -> str:
+        code = self._process.poll()
+        return f"exit status {code}" if code is not None else type(exc).__name__
+
+    def _finish(self) -> None:
+        if self._lost is None:
+            try:
+                os.set_blocking(self._fd, True)
+                if self._pending is not None:
+                    os.write(self._fd, self._pending)   # complete the frame in flight, so the server reads FINISH
+                    self._pending = None
+                send_frame(self._fd, Frame.FINISH)
+            except OSError as exc:
+                self._lost = self._why_lost(exc)
+        _stop(self._process, kill=False)
+
+
+def _require_sdk() -> None:
+    if importlib.util.find_spec("foxglove") is None:
+        raise InputError("foxglove live view: the Foxglove SDK is not installed "
+                         "(pip install 'jsbsim-wake[live]')")
+
+
+def _read_line(process: subprocess.Popen, timeout_s: float) -> bytes:
+    """The child's next reply line, or b"" if it exits or says nothing within ``timeout_s``."""
+    stream = process.stdout
+    assert stream is not None
+    deadline = time.monotonic() + timeout_s
+    line = b""
+    fd = stream.fileno()
+    while not line.endswith(b"\n"):
+        remaining = deadline - time.monotonic()
+        if remaining <= 0 or not select.select([fd], [], [], remaining)[0]:
+            return b""
+        chunk = os.read(fd, 4096)
+        if not chunk:
+            return b""
+        line += chunk
+    return line.strip()
+
+
+def _stop(process: subprocess.Popen, kill: bool) -> None:
+    """Close the pipes and reap ``process`` (killed at once if ``kill``, else after :data:`STOP_TIMEOUT_S`)."""
+    for stream in (process.stdin, process.stdout):
+        try:
+            stream.close()  # type: ignore[union-attr]
+        except OSError:
+            pass
+    if kill:
+        process.kill()
+    try:
+        process.wait(timeout=STOP_TIMEOUT_S)
+    except subprocess.TimeoutExpired:
+        process.kill()
+        process.wait()
