@@ -27,6 +27,7 @@ SUBCOMMANDS: tuple[str, ...] = (
     "export",
     "replay",
     "sweep",
+    "layout",
 )
 
 

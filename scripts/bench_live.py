@@ -1,0 +1,174 @@
+#!/usr/bin/env python3
+"""Benchmark: does a Foxglove client slow the run?  Measured side by side, interleaved.
+
+Usage: ``python scripts/bench_live.py [--scenario refueling] [--duration S] [--repeats N]
+[--paced-duration S] [--json]``
+
+Conditions, each a real ``Runner`` in this process and, where there is one,
+a real client in a process of its own (the ``websockets`` package, from the
+protocol's specification; see tests/foxglove_ws_client.py):
+
+``off``      no --foxglove;
+``idle``     the server, no client;
+``stalled``  a client that subscribes to every channel and then never reads
+             (its receive queue holds one message and its socket buffer
+             4 KiB, so it stops reading and TCP fills up);
+``reading``  a client that subscribes to everything and reads it all.
+
+Two modes.  *Unpaced* (as fast as possible): the stepping loop's wall time
+per step; any CPU the live view takes from the engine shows here.
+*Paced* at --speed 1 (what ``--foxglove`` does by default): the loop's wall
+time against simulated time, the engine process's CPU time per step, and the
+messages per second the reading client received.  The loop time is taken from the progress callback (the first to
+the last step), so the start-up and shutdown of the sinks are not in it.
+On a shared machine the numbers are noisy: compare the ratios of
+interleaved repeats (medians), not single runs.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import socket
+import statistics
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "tests"))
+
+CONDITIONS = ("off", "idle", "stalled", "reading")
+
+
+def client_main(url: str, mode: str) -> int:
+    """The client process: subscribe to everything, then read it all or never read; report on stdout."""
+    from foxglove_ws_client import Session, connect_when_up, handshake, receive_until_closed, subscribe_all
+
+    deadline = time.monotonic() + 600
+    session = Session()
+    kwargs: dict = {}
+    if mode == "stalled":
+        # a receive queue of one message and a tiny socket buffer: once they are full, nothing is read
+        host, port = url.removeprefix("ws://").rsplit(":", 1)
+        sock = socket.socket(socket.AF_INET, socket.SOCK_STREAM)
+        sock.setsockopt(socket.SOL_SOCKET, socket.SO_RCVBUF, 4096)
+        sock.connect((host, int(port)))
+        kwargs = {"sock": sock, "max_queue": 1}
+    with connect_when_up(url, time.monotonic() + 60, **kwargs) as ws:
+        handshake(ws, session, {"/tf", "/scene"}, deadline)
+        subscriptions = subscribe_all(ws, session)
+        print("subscribed", flush=True)
+        if mode == "stalled":
+            sys.stdin.readline()          # never read until the run is over
+            t0 = time.monotonic()
+            receive_until_closed(ws, session, subscriptions, time.monotonic() + 30)
+            print(json.dumps({"received": session.received, "drain_s": time.monotonic() - t0}), flush=True)
+            return 0
+        receive_until_closed(ws, session, subscriptions, deadline)
+    span = session.last_s - session.first_s
+    print(json.dumps({"received": session.received, "span_s": span,
+                      "per_s": session.received / span if span > 0 else float("nan")}), flush=True)
+    return 0
+
+
+def one_run(scenario, duration_s: float, condition: str, speed: float | None) -> dict:
+    from jsbsim_wake.live.config import parse_live
+    from jsbsim_wake.sim.run import Runner, RunOptions
+
+    live = None if condition == "off" else parse_live("127.0.0.1:0")
+    runner = Runner(scenario, RunOptions(duration_s=duration_s, out_path=None, speed=speed, live=live))
+    client = None
+    if condition in ("stalled", "reading"):
+        client = subprocess.Popen([sys.executable, __file__, "--client", runner.live_url, "--mode", condition],
+                                  stdin=subprocess.PIPE, stdout=subprocess.PIPE, text=True)
+        assert client.stdout.readline().strip() == "subscribed"
+    marks: list[tuple[float, float, float]] = []
+    summary = runner.run(progress=lambda t, total: marks.append((time.perf_counter(), time.process_time(), t)))
+    assert summary.ok, summary.reason
+    (w0, c0, t0), (w1, c1, t1) = marks[0], marks[-1]
+    steps = round((t1 - t0) / scenario.dt_s)
+    out = {"condition": condition, "loop_s": w1 - w0, "sim_s": t1 - t0, "us_per_step": 1e6 * (w1 - w0) / steps,
+           "cpu_us_per_step": 1e6 * (c1 - c0) / steps, "live": summary.live.text() if summary.live else None}
+    if client is not None:
+        if condition == "stalled":
+            client.stdin.write("\n")
+            client.stdin.flush()
+        out["client"] = json.loads(client.stdout.readline())
+        client.wait(timeout=60)
+    return out
+
+
+def run(args: argparse.Namespace) -> dict:
+    from jsbsim_wake.scenario import load_scenario
+
+    scenario = load_scenario(args.scenario)
+    one_run(scenario, 1.0, "idle", None)    # warm-up: numba caches, JSBSim files
+    unpaced: dict[str, list[dict]] = {c: [] for c in CONDITIONS}
+    for r in range(args.repeats):
+        order = CONDITIONS[r % len(CONDITIONS):] + CONDITIONS[:r % len(CONDITIONS)]
+        for condition in order:
+            unpaced[condition].append(one_run(scenario, args.duration, condition, None))
+    med = {c: statistics.median(x["us_per_step"] for x in runs) for c, runs in unpaced.items()}
+    cpu = {c: statistics.median(x["cpu_us_per_step"] for x in runs) for c, runs in unpaced.items()}
+    paced = {c: one_run(scenario, args.paced_duration, c, 1.0) for c in ("off", "stalled", "reading")}
+    return {
+        "scenario": args.scenario,
+        "unpaced": {"duration_s": args.duration, "repeats": args.repeats,
+                    "median_us_per_step": med,
+                    "ratio_to_off": {c: med[c] / med["off"] for c in CONDITIONS},
+                    "stalled_to_idle": med["stalled"] / med["idle"],
+                    "stalled_to_reading": med["stalled"] / med["reading"],
+                    "median_cpu_us_per_step": cpu,
+                    "cpu_ratio_to_off": {c: cpu[c] / cpu["off"] for c in CONDITIONS},
+                    "runs": unpaced},
+        "paced": {"speed": 1.0, "duration_s": args.paced_duration,
+                  "loop_over_sim_time": {c: p["loop_s"] / p["sim_s"] for c, p in paced.items()},
+                  "cpu_us_per_step": {c: p["cpu_us_per_step"] for c, p in paced.items()},
+                  "reading_client_msgs_per_s": paced["reading"]["client"]["per_s"],
+                  "runs": paced},
+    }
+
+
+def report(r: dict) -> None:
+    u, p = r["unpaced"], r["paced"]
+    print(f"scenario {r['scenario']!r}; unpaced {u['duration_s']:g} s x {u['repeats']} interleaved repeats (median)")
+    for c in CONDITIONS:
+        print(f"  {c:<8} wall {u['median_us_per_step'][c]:8.1f} us/step  x{u['ratio_to_off'][c]:.3f} of off   "
+              f"engine CPU {u['median_cpu_us_per_step'][c]:8.1f} us/step  x{u['cpu_ratio_to_off'][c]:.3f}")
+    print(f"  stalled / idle    {u['stalled_to_idle']:.3f}")
+    print(f"  stalled / reading {u['stalled_to_reading']:.3f}")
+    for c in CONDITIONS[1:]:
+        last = u["runs"][c][-1]
+        extra = f"; client {last['client']}" if "client" in last else ""
+        print(f"    last {c}: {last['live']}{extra}")
+    print(f"paced at speed 1 for {p['duration_s']:g} s: loop wall time / simulated time, engine CPU per step")
+    for c, v in p["loop_over_sim_time"].items():
+        run_ = p["runs"][c]
+        extra = f"; client {run_['client']}" if "client" in run_ else ""
+        print(f"  {c:<8} {v:.4f}  {p['cpu_us_per_step'][c]:7.1f} us/step   {run_['live'] or ''}{extra}")
+    print(f"  the reading client received {p['reading_client_msgs_per_s']:.0f} messages/s")
+
+
+def main() -> int:
+    p = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+    p.add_argument("--scenario", default="refueling")
+    p.add_argument("--duration", type=float, default=30.0, help="simulated s per unpaced run")
+    p.add_argument("--repeats", type=int, default=3)
+    p.add_argument("--paced-duration", type=float, default=10.0, help="simulated s per paced run")
+    p.add_argument("--json", action="store_true")
+    p.add_argument("--client", metavar="URL", help=argparse.SUPPRESS)
+    p.add_argument("--mode", choices=("stalled", "reading"), help=argparse.SUPPRESS)
+    args = p.parse_args()
+    if args.client:
+        return client_main(args.client, args.mode)
+    r = run(args)
+    if args.json:
+        print(json.dumps(r, indent=2))
+    else:
+        report(r)
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())
