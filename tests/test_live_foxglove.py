@@ -201,6 +201,28 @@ def test_a_stuck_server_drops_blocks_and_never_stalls_the_loop():
     assert stats.server_lost is None
 
 
+def test_a_server_killed_during_the_run_ends_the_view_not_the_run():
+    from jsbsim_wake.live.sink import LiveSink
+    from jsbsim_wake.record import RunMetadata
+    from jsbsim_wake.sim.telemetry import Telemetry
+
+    tel = Telemetry(NAMES, ("leader", "trailer"), (-1, 0), 0.6, -2.0, 7620.0, 300.0)
+    tel.aircraft[:] = 0.0
+    sink = LiveSink.open(parse_live("127.0.0.1:0"), telemetry=tel, metadata=RunMetadata("t", "", ""),
+                         dt_s=1 / 120)
+    for step in range(400):
+        if step == 100:
+            sink._process.kill()
+            sink._process.wait()
+        tel.aircraft[:, 0] = step / 120
+        sink.update(tel)
+    stats = sink.close()
+    assert stats.server_lost == "exit status -9"
+    assert stats.blocks_sent > 0 and stats.blocks_sent + stats.blocks_dropped == 400 // sink.rows_per_block
+    assert stats.blocks_dropped >= (400 - 100) // sink.rows_per_block       # everything after the kill
+    assert "the server stopped during the run: exit status -9" in stats.text()
+
+
 def test_without_foxglove_nothing_of_it_is_imported():
     code = ("import sys\n"
             "from jsbsim_wake.scenario import load_scenario\n"

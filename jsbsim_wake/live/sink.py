@@ -158,6 +158,9 @@ class LiveSink:
             answer = _read_line(child, START_TIMEOUT_S)
         except OSError:
             answer = b""
+        except BaseException:     # Ctrl-C while waiting: leave no server behind
+            _stop(child, kill=True)
+            raise
         if not answer.startswith(Reply.READY):
             _stop(child, kill=True)
             if answer.startswith(Reply.ERROR):
