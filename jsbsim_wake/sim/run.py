@@ -131,19 +131,21 @@ class Runner:
             # start the live server process now: its start-up (SDK, compiled kernel) overlaps the FDM loading
             from jsbsim_wake.live.sink import LiveProcess
             self._live_process = LiveProcess()
+        self._writer = None
         try:
             self._build()
+            if options.out_path is not None:
+                # start the recorder's writer process now: its start-up overlaps the trim
+                from jsbsim_wake.record import WriterProcess
+                self._writer = WriterProcess()
+            if options.stream is not None:
+                self._stream = options.stream.open_streamer(self.sim.telemetry, self.scenario_sysids)
         except BaseException:
             if self._live_process is not None:
                 self._live_process.close()
+            if self._writer is not None:
+                self._writer.close()
             raise
-        self._writer = None
-        if options.out_path is not None:
-            # start the recorder's writer process now: its start-up overlaps the trim
-            from jsbsim_wake.record import WriterProcess
-            self._writer = WriterProcess()
-        if options.stream is not None:
-            self._stream = options.stream.open_streamer(self.sim.telemetry, self.scenario_sysids)
         # one start time for every sink: live and recorded messages carry the same log times
         self._start_time_utc = datetime.now(timezone.utc)
         if options.live is not None:
