@@ -15,7 +15,10 @@ protocol's specification; see tests/foxglove_ws_client.py):
              4 KiB, so it stops reading and TCP fills up);
 ``reading``  a client that subscribes to everything and reads it all.
 
-Two modes.  *Unpaced* (as fast as possible): the stepping loop's wall time
+First the engine's side alone: ``LiveSink.update`` per step with a
+stalled client and with the server process stopped (SIGSTOP), against
+an empty loop, interleaved.  Then two
+modes of whole runs.  *Unpaced* (as fast as possible): the stepping loop's wall time
 per step; any CPU the live view takes from the engine shows here.
 *Paced* at --speed 1 (what ``--foxglove`` does by default): the loop's wall
 time against simulated time, the engine process's CPU time per step, and the
@@ -99,10 +102,63 @@ def one_run(scenario, duration_s: float, condition: str, speed: float | None) ->
     return out
 
 
+def sink_costs(repeats: int, updates: int = 12000) -> dict:
+    """Engine-side cost of ``LiveSink.update`` (us per step), interleaved: with a stalled client and with the
+    server process stopped; the telemetry shape of the refueling scenario.  (The steps come far faster than
+    real time, so most blocks take the drop path: the pipe is full.)"""
+    import os
+    import signal
+
+    from jsbsim_wake.live.config import parse_live
+    from jsbsim_wake.live.sink import LiveSink
+    from jsbsim_wake.record import RunMetadata
+    from jsbsim_wake.sim.telemetry import Telemetry
+
+    tel = Telemetry(("tanker", "receiver"), ("leader", "trailer"), (-1, 0), 0.63, -2.0, 7620.0, 300.0)
+    tel.aircraft[:] = 0.5
+    tel.pairs[:] = 0.5
+    tel.filaments_ned_m[:] = 1.0
+    meta = RunMetadata("bench", "", "", spans_m={"tanker": 28.9, "receiver": 9.96})
+    sink = LiveSink.open(parse_live("127.0.0.1:0"), telemetry=tel, metadata=meta, dt_s=1 / 120)
+    client = subprocess.Popen([sys.executable, __file__, "--client", sink.url, "--mode", "stalled"],
+                              stdin=subprocess.PIPE, stdout=subprocess.PIPE, text=True)
+    assert client.stdout.readline().strip() == "subscribed"
+    step = [0]
+
+    def loop(update) -> float:
+        t0 = time.perf_counter()
+        for _ in range(updates):
+            tel.aircraft[:, 0] = step[0] / 120
+            step[0] += 1
+            update(tel)
+        return 1e6 * (time.perf_counter() - t0) / updates
+
+    def stopped(t) -> None:
+        sink.update(t)
+
+    results: dict[str, list[float]] = {"live, stalled client": [], "live, server stopped": [], "nothing": []}
+    for _ in range(repeats):
+        results["live, stalled client"].append(loop(sink.update))
+        os.kill(sink._process.pid, signal.SIGSTOP)
+        try:
+            results["live, server stopped"].append(loop(stopped))
+        finally:
+            os.kill(sink._process.pid, signal.SIGCONT)
+        results["nothing"].append(loop(lambda t: None))
+    stats = sink.close()
+    client.stdin.write("\n")
+    client.stdin.flush()
+    client.wait(timeout=60)
+    return {"updates_per_repeat": updates, "repeats": repeats,
+            "median_us_per_step": {k: statistics.median(v) for k, v in results.items()},
+            "min_us_per_step": {k: min(v) for k, v in results.items()}, "stats": stats.text()}
+
+
 def run(args: argparse.Namespace) -> dict:
     from jsbsim_wake.scenario import load_scenario
 
     scenario = load_scenario(args.scenario)
+    sink = sink_costs(args.repeats)
     one_run(scenario, 1.0, "idle", None)    # warm-up: numba caches, JSBSim files
     unpaced: dict[str, list[dict]] = {c: [] for c in CONDITIONS}
     for r in range(args.repeats):
@@ -111,9 +167,13 @@ def run(args: argparse.Namespace) -> dict:
             unpaced[condition].append(one_run(scenario, args.duration, condition, None))
     med = {c: statistics.median(x["us_per_step"] for x in runs) for c, runs in unpaced.items()}
     cpu = {c: statistics.median(x["cpu_us_per_step"] for x in runs) for c, runs in unpaced.items()}
+    # noise on a shared machine only adds time: the fastest repeat estimates the intrinsic cost
+    best = {c: min(x["us_per_step"] for x in runs) for c, runs in unpaced.items()}
+    best_cpu = {c: min(x["cpu_us_per_step"] for x in runs) for c, runs in unpaced.items()}
     paced = {c: one_run(scenario, args.paced_duration, c, 1.0) for c in ("off", "stalled", "reading")}
     return {
         "scenario": args.scenario,
+        "sink": sink,
         "unpaced": {"duration_s": args.duration, "repeats": args.repeats,
                     "median_us_per_step": med,
                     "ratio_to_off": {c: med[c] / med["off"] for c in CONDITIONS},
@@ -121,6 +181,11 @@ def run(args: argparse.Namespace) -> dict:
                     "stalled_to_reading": med["stalled"] / med["reading"],
                     "median_cpu_us_per_step": cpu,
                     "cpu_ratio_to_off": {c: cpu[c] / cpu["off"] for c in CONDITIONS},
+                    "min_us_per_step": best, "min_ratio_to_off": {c: best[c] / best["off"] for c in CONDITIONS},
+                    "min_stalled_to_idle": best["stalled"] / best["idle"],
+                    "min_stalled_to_reading": best["stalled"] / best["reading"],
+                    "min_cpu_us_per_step": best_cpu,
+                    "min_cpu_ratio_to_off": {c: best_cpu[c] / best_cpu["off"] for c in CONDITIONS},
                     "runs": unpaced},
         "paced": {"speed": 1.0, "duration_s": args.paced_duration,
                   "loop_over_sim_time": {c: p["loop_s"] / p["sim_s"] for c, p in paced.items()},
@@ -131,13 +196,22 @@ def run(args: argparse.Namespace) -> dict:
 
 
 def report(r: dict) -> None:
-    u, p = r["unpaced"], r["paced"]
+    u, p, k = r["unpaced"], r["paced"], r["sink"]
+    print(f"engine side, per step ({k['repeats']} interleaved repeats of {k['updates_per_repeat']} steps; "
+          f"the loop's own overhead is 'nothing'): median / fastest us")
+    for name in k["median_us_per_step"]:
+        print(f"  {name:<22} {k['median_us_per_step'][name]:7.2f} / {k['min_us_per_step'][name]:7.2f}")
+    print(f"  ({k['stats']})")
     print(f"scenario {r['scenario']!r}; unpaced {u['duration_s']:g} s x {u['repeats']} interleaved repeats (median)")
     for c in CONDITIONS:
         print(f"  {c:<8} wall {u['median_us_per_step'][c]:8.1f} us/step  x{u['ratio_to_off'][c]:.3f} of off   "
               f"engine CPU {u['median_cpu_us_per_step'][c]:8.1f} us/step  x{u['cpu_ratio_to_off'][c]:.3f}")
-    print(f"  stalled / idle    {u['stalled_to_idle']:.3f}")
-    print(f"  stalled / reading {u['stalled_to_reading']:.3f}")
+    print(f"  stalled / idle    {u['stalled_to_idle']:.3f}   stalled / reading {u['stalled_to_reading']:.3f}")
+    print("  fastest repeat (noise only adds time):")
+    for c in CONDITIONS:
+        print(f"  {c:<8} wall {u['min_us_per_step'][c]:8.1f} us/step  x{u['min_ratio_to_off'][c]:.3f} of off   "
+              f"engine CPU {u['min_cpu_us_per_step'][c]:8.1f} us/step  x{u['min_cpu_ratio_to_off'][c]:.3f}")
+    print(f"  stalled / idle    {u['min_stalled_to_idle']:.3f}   stalled / reading {u['min_stalled_to_reading']:.3f}")
     for c in CONDITIONS[1:]:
         last = u["runs"][c][-1]
         extra = f"; client {last['client']}" if "client" in last else ""

@@ -24,6 +24,7 @@ import os
 import signal
 import sys
 import time
+from collections.abc import Callable
 from typing import Any, BinaryIO
 
 from jsbsim_wake.record.protocol import Frame, Reply, read_frame
@@ -72,7 +73,9 @@ def serve(stdin: BinaryIO, reply_fd: int) -> int:
         server.stop()
 
 
-def _serve_run(stdin: BinaryIO, reply, hello: dict[str, Any], context, server) -> int:
+def _serve_run(stdin: BinaryIO, reply: Callable[[bytes], None], hello: dict[str, Any], context: Any,
+               server: Any) -> int:
+    """Declare the channels, say READY, then encode and log every frame until FINISH or EOF."""
     import foxglove
     import numpy as np
 
