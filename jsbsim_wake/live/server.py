@@ -32,7 +32,7 @@ from jsbsim_wake.record.protocol import Frame, Reply, read_frame
 #: Messages the SDK buffers per client before it drops the oldest data message.
 CLIENT_BACKLOG_MESSAGES = 1024
 #: After the run's last frame the server stays up this long, s, so that its clients receive what is queued.
-FINISH_LINGER_S = 0.25
+FINISH_LINGER_S = 0.5
 
 
 def _one_line(exc: BaseException) -> str:

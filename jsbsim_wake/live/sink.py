@@ -9,8 +9,11 @@ real time) the block is dropped and counted, never waited for; a block
 written in part is completed at the next hand-off, and the blocks in between
 are dropped.  All encoding happens in the server process.
 
-A server that dies during the run ends the live view, not the run: the loss
-is counted, stated in :meth:`LiveSink.close`'s stats, and the run goes on.
+Events (:meth:`LiveSink.event`: phase changes, why the run stopped) are not
+dropped with the blocks; they wait for room.  At the end the last rows,
+events and FINISH are written within a bounded time.  A server that dies
+during the run ends the live view, not the run: the loss is counted, stated
+in :meth:`LiveSink.close`'s stats, and the run goes on.
 """
 
 from __future__ import annotations
@@ -39,6 +42,8 @@ from jsbsim_wake.sim.telemetry import Telemetry
 START_TIMEOUT_S = 60.0
 #: How long :meth:`LiveSink.close` waits for the server process to exit before it is killed, s.
 STOP_TIMEOUT_S = 10.0
+#: Events kept while the pipe is busy (the oldest are dropped beyond this).
+MAX_PENDING_EVENTS = 1000
 #: The pipe holds at least this many blocks (the server may lag that much before blocks are dropped).
 PIPE_BLOCKS = 8
 _NAME = re.compile(r"^[A-Za-z0-9_.-]+$")
@@ -113,6 +118,7 @@ class LiveSink:
         self._sent = 0
         self._dropped = 0
         self._lost: str | None = None
+        self._events: list[tuple[float, int, str]] = []   # waiting for room in the pipe
         self._closed = False
 
     @classmethod
@@ -205,17 +211,25 @@ class LiveSink:
             self._row = row
 
     def event(self, t_s: float, level: LogLevel, message: str) -> None:
-        """Log an event at simulated time ``t_s`` (s) on ``/events`` (dropped if the server is behind)."""
-        payload = json.dumps([(float(t_s), int(level), str(message))]).encode()
-        self._offer(frame_bytes(Frame.EVENTS, payload))
+        """Log an event at simulated time ``t_s`` (s) on ``/events``.
+
+        Events are rare and tell what happened, so they are not dropped with
+        the blocks: one the pipe cannot take now waits for the next hand-off
+        (at most :data:`MAX_PENDING_EVENTS`, the oldest go first).
+        """
+        self._events.append((float(t_s), int(level), str(message)))
+        if len(self._events) > MAX_PENDING_EVENTS:
+            del self._events[0]
+        self._send_events()
 
     def close(self) -> LiveStats:
-        """Hand over the last rows, stop the server (its clients see the connection close); idempotent."""
+        """Hand over the last rows and events, stop the server (its clients see the connection close); idempotent.
+
+        Waits at most :data:`STOP_TIMEOUT_S` for the server to take them and
+        as long again for it to exit.
+        """
         if not self._closed:
             self._closed = True
-            if self._row:
-                self._hand_off(self._row)
-                self._row = 0
             self._finish()
         return LiveStats(self.url, self._sent, self._dropped, self._lost)
 
@@ -226,7 +240,13 @@ class LiveSink:
         self.close()
 
     # ------------------------------------------------------------------ pipe
+    def _send_events(self) -> None:
+        if self._events and self._offer(frame_bytes(Frame.EVENTS, json.dumps(self._events).encode())):
+            self._events = []
+
     def _hand_off(self, rows: int) -> None:
+        if self._events:
+            self._send_events()
         frame = frame_bytes(Frame.BLOCK, rows_header(rows), self._ac_buf[:rows].tobytes(),
                        self._pair_buf[:rows].tobytes(), self._fil_buf[:rows].tobytes())
         if self._offer(frame):
@@ -259,16 +279,41 @@ class LiveSink:
         return f"exit status {code}" if code is not None else type(exc).__name__
 
     def _finish(self) -> None:
+        """The frame in flight, the pending events, the last rows and FINISH, written within the stop timeout."""
+        frames = [bytes(self._pending)] if self._pending is not None else []
+        self._pending = None
+        if self._events:
+            frames.append(frame_bytes(Frame.EVENTS, json.dumps(self._events).encode()))
+            self._events = []
+        rows, self._row = self._row, 0
+        if rows:
+            frames.append(frame_bytes(Frame.BLOCK, rows_header(rows), self._ac_buf[:rows].tobytes(),
+                                      self._pair_buf[:rows].tobytes(), self._fil_buf[:rows].tobytes()))
+        frames.append(frame_bytes(Frame.FINISH))
         if self._lost is None:
             try:
-                os.set_blocking(self._fd, True)
-                if self._pending is not None:
-                    os.write(self._fd, self._pending)   # complete the frame in flight, so the server reads FINISH
-                    self._pending = None
-                send_frame(self._fd, Frame.FINISH)
+                _write_within(self._fd, b"".join(frames), time.monotonic() + STOP_TIMEOUT_S)
+                self._sent += bool(rows)
+            except TimeoutError:
+                self._lost = f"it did not read its last frames within {STOP_TIMEOUT_S:g} s"
             except OSError as exc:
                 self._lost = self._why_lost(exc)
+        if self._lost is not None:
+            self._dropped += bool(rows)
         _stop(self._process, kill=False)
+
+
+def _write_within(fd: int, data: bytes, deadline_s: float) -> None:
+    """Write all of ``data`` to the non-blocking ``fd`` by ``deadline_s`` (monotonic); TimeoutError if not."""
+    view = memoryview(data)
+    while view:
+        remaining = deadline_s - time.monotonic()
+        if remaining <= 0 or not select.select([], [fd], [], remaining)[1]:
+            raise TimeoutError
+        try:
+            view = view[os.write(fd, view):]
+        except BlockingIOError:
+            pass
 
 
 def _require_sdk() -> None:
