@@ -176,29 +176,68 @@ def test_bad_addresses_name_the_option(text, needle):
     assert needle in str(err.value)
 
 
-def test_a_stuck_server_drops_blocks_and_never_stalls_the_loop():
-    """The server process is stopped (SIGSTOP): updates go on, blocks are dropped and counted."""
+def _paced_updates(sink, tel, blocks: int) -> None:
+    """``blocks`` blocks of updates at 80 % of the sink's wall-clock cap (so that none is skipped)."""
+    from jsbsim_wake.live.sink import MAX_BLOCKS_PER_WALL_S
+
+    interval_s = 1.0 / (0.8 * MAX_BLOCKS_PER_WALL_S)
+    next_s = time.monotonic()
+    for step in range(blocks * sink.rows_per_block):
+        tel.aircraft[:, 0] = step / 120
+        sink.update(tel)
+        if (step + 1) % sink.rows_per_block == 0:
+            next_s += interval_s
+            time.sleep(max(0.0, next_s - time.monotonic()))
+
+
+def _telemetry_and_sink():
     from jsbsim_wake.live.sink import LiveSink
     from jsbsim_wake.record import RunMetadata
     from jsbsim_wake.sim.telemetry import Telemetry
 
     tel = Telemetry(NAMES, ("leader", "trailer"), (-1, 0), 0.6, -2.0, 7620.0, 300.0)
     tel.aircraft[:] = 0.0
-    sink = LiveSink.open(parse_live("127.0.0.1:0"), telemetry=tel, metadata=RunMetadata("t", "", ""),
-                         dt_s=1 / 120)
+    return tel, LiveSink.open(parse_live("127.0.0.1:0"), telemetry=tel, metadata=RunMetadata("t", "", ""),
+                              dt_s=1 / 120)
+
+
+def test_a_stuck_server_drops_blocks_and_never_stalls_the_loop():
+    """The server process is stopped (SIGSTOP): updates go on, what the pipe cannot hold is dropped and counted."""
+    import threading
+
+    tel, sink = _telemetry_and_sink()
     os.kill(sink._process.pid, signal.SIGSTOP)
     try:
-        steps = 120 * 600                         # ten minutes of flight: far more than the pipe holds
-        for step in range(steps):
-            tel.aircraft[:, 0] = step / 120
-            sink.update(tel)
+        loop = threading.Thread(target=_paced_updates, args=(sink, tel, 120), daemon=True)
+        loop.start()
+        loop.join(timeout=60)          # about 1 s; a write that blocked would never return
+        assert not loop.is_alive(), "an update blocked on the stopped server"
     finally:
         os.kill(sink._process.pid, signal.SIGCONT)
     stats = sink.close()
-    blocks = steps // sink.rows_per_block
-    assert stats.blocks_sent + stats.blocks_dropped == blocks
-    assert stats.blocks_dropped > 0.9 * blocks and stats.blocks_sent > 0
+    assert stats.blocks_sent + stats.blocks_dropped == 120 and stats.blocks_skipped == 0
+    assert stats.blocks_dropped >= 60 and stats.blocks_sent > 0     # the pipe holds a few blocks, no more
     assert stats.server_lost is None
+
+
+def test_far_faster_than_real_time_blocks_are_skipped_not_copied():
+    tel, sink = _telemetry_and_sink()
+    for step in range(120 * 600):
+        tel.aircraft[:, 0] = step / 120
+        sink.update(tel)
+    stats = sink.close()
+    blocks = 120 * 600 // sink.rows_per_block
+    assert stats.blocks_sent + stats.blocks_dropped + stats.blocks_skipped == blocks
+    assert stats.blocks_skipped > 0.9 * blocks and stats.blocks_sent > 0
+    assert "skipped (faster than 120 blocks per second of wall time)" in stats.text()
+
+
+def test_a_paced_loop_hands_over_every_block():
+    """At 4x real time and below (the cap is 120 blocks per wall second) no block is skipped or dropped."""
+    tel, sink = _telemetry_and_sink()
+    _paced_updates(sink, tel, 100)
+    stats = sink.close()
+    assert (stats.blocks_sent, stats.blocks_dropped, stats.blocks_skipped) == (100, 0, 0)
 
 
 def test_a_server_killed_during_the_run_ends_the_view_not_the_run():
@@ -218,8 +257,9 @@ def test_a_server_killed_during_the_run_ends_the_view_not_the_run():
         sink.update(tel)
     stats = sink.close()
     assert stats.server_lost == "exit status -9"
-    assert stats.blocks_sent > 0 and stats.blocks_sent + stats.blocks_dropped == 400 // sink.rows_per_block
-    assert stats.blocks_dropped >= (400 - 100) // sink.rows_per_block       # everything after the kill
+    assert stats.blocks_sent > 0
+    assert stats.blocks_sent + stats.blocks_dropped + stats.blocks_skipped == 400 // sink.rows_per_block
+    assert stats.blocks_sent <= 100 // sink.rows_per_block                   # nothing after the kill
     assert "the server stopped during the run: exit status -9" in stats.text()
 
 

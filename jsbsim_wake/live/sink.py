@@ -42,6 +42,12 @@ from jsbsim_wake.sim.telemetry import Telemetry
 START_TIMEOUT_S = 60.0
 #: How long :meth:`LiveSink.close` waits for the server process to exit before it is killed, s.
 STOP_TIMEOUT_S = 10.0
+#: Blocks handed over per second of WALL time at most: 4x real time at the default 30 Hz.  A run that goes
+#: faster skips blocks (their rows are not even copied): no viewer follows that, and the server's encoding
+#: would take a core from the engine.
+MAX_BLOCKS_PER_WALL_S = 120.0
+#: Blocks that may go in a burst after a slower stretch (jitter of a paced loop never skips one).
+BURST_BLOCKS = 8.0
 #: Events kept while the pipe is busy (the oldest are dropped beyond this).
 MAX_PENDING_EVENTS = 1000
 #: The pipe holds at least this many blocks (the server may lag that much before blocks are dropped).
@@ -59,11 +65,14 @@ class LiveStats:
     blocks_sent: int
     blocks_dropped: int         #: the server was behind (pipe full), or gone
     server_lost: str | None     #: why the server stopped during the run, if it did
+    blocks_skipped: int = 0     #: the run went faster than :data:`MAX_BLOCKS_PER_WALL_S`
 
     def text(self) -> str:
+        skipped = (f", {self.blocks_skipped} skipped (faster than {MAX_BLOCKS_PER_WALL_S:g} blocks "
+                   f"per second of wall time)" if self.blocks_skipped else "")
         lost = f"; the server stopped during the run: {self.server_lost}" if self.server_lost else ""
         return (f"served {self.url}: {self.blocks_sent} blocks handed over, "
-                f"{self.blocks_dropped} dropped{lost}")
+                f"{self.blocks_dropped} dropped{skipped}{lost}")
 
 
 def block_rows(dt_s: float, rate_hz: float) -> int:
@@ -120,6 +129,10 @@ class LiveSink:
         self._lost: str | None = None
         self._events: list[tuple[float, int, str]] = []   # waiting for room in the pipe
         self._closed = False
+        self._skipped = 0
+        self._take_block = True               # whether the block being filled will be handed over
+        self._tokens = BURST_BLOCKS           # token bucket of MAX_BLOCKS_PER_WALL_S
+        self._tokens_s = time.monotonic()
 
     @classmethod
     def open(cls, config: LiveConfig, *, telemetry: Telemetry, metadata: RunMetadata, dt_s: float,
@@ -200,15 +213,32 @@ class LiveSink:
     def update(self, telemetry: Telemetry) -> None:
         """Buffer the current step (hot path: three array copies; a non-blocking hand-off once per block)."""
         row = self._row
-        self._ac_buf[row] = telemetry.aircraft
-        self._pair_buf[row] = telemetry.pairs
-        self._fil_buf[row] = telemetry.filaments_ned_m
+        if row == 0:
+            self._take_block = self._admit()
+        if self._take_block:
+            self._ac_buf[row] = telemetry.aircraft
+            self._pair_buf[row] = telemetry.pairs
+            self._fil_buf[row] = telemetry.filaments_ned_m
         row += 1
         if row == self._rows_per_block:
             self._row = 0
-            self._hand_off(row)
+            if self._take_block:
+                self._hand_off(row)
+            else:
+                self._skipped += 1
         else:
             self._row = row
+
+    def _admit(self) -> bool:
+        """Whether the next block fits :data:`MAX_BLOCKS_PER_WALL_S` (a token bucket of :data:`BURST_BLOCKS`)."""
+        now = time.monotonic()
+        tokens = min(BURST_BLOCKS, self._tokens + (now - self._tokens_s) * MAX_BLOCKS_PER_WALL_S)
+        self._tokens_s = now
+        if tokens >= 1.0:
+            self._tokens = tokens - 1.0
+            return True
+        self._tokens = tokens
+        return False
 
     def event(self, t_s: float, level: LogLevel, message: str) -> None:
         """Log an event at simulated time ``t_s`` (s) on ``/events``.
@@ -231,7 +261,7 @@ class LiveSink:
         if not self._closed:
             self._closed = True
             self._finish()
-        return LiveStats(self.url, self._sent, self._dropped, self._lost)
+        return LiveStats(self.url, self._sent, self._dropped, self._lost, self._skipped)
 
     def __enter__(self) -> "LiveSink":
         return self
@@ -285,7 +315,7 @@ class LiveSink:
         if self._events:
             frames.append(frame_bytes(Frame.EVENTS, json.dumps(self._events).encode()))
             self._events = []
-        rows, self._row = self._row, 0
+        rows, self._row = (self._row if self._take_block else 0), 0
         if rows:
             frames.append(frame_bytes(Frame.BLOCK, rows_header(rows), self._ac_buf[:rows].tobytes(),
                                       self._pair_buf[:rows].tobytes(), self._fil_buf[:rows].tobytes()))
