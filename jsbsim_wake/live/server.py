@@ -31,8 +31,9 @@ from jsbsim_wake.record.protocol import Frame, Reply, read_frame
 
 #: Messages the SDK buffers per client before it drops the oldest data message.
 CLIENT_BACKLOG_MESSAGES = 1024
-#: After the run's last frame the server stays up this long, s, so that its clients receive what is queued.
-FINISH_LINGER_S = 0.5
+#: After the run's last frame the server stays up this long, s, so that its clients receive what is queued
+#: (stopping discards what the SDK has not sent yet).  Short, so that the next run can take the port.
+FINISH_LINGER_S = 1.0
 
 
 def _one_line(exc: BaseException) -> str:

@@ -25,6 +25,7 @@ import os
 import re
 import select
 import subprocess
+import threading
 import time
 from dataclasses import dataclass
 from pathlib import Path
@@ -330,7 +331,10 @@ class LiveSink:
                 self._lost = self._why_lost(exc)
         if self._lost is not None:
             self._dropped += bool(rows)
-        _stop(self._process, kill=False)
+            _stop(self._process, kill=True)
+            return
+        # The server lingers a moment for its clients and then exits by itself: do not make the run wait for that.
+        threading.Thread(target=_stop, args=(self._process, False), name="live-server-reaper", daemon=True).start()
 
 
 def _write_within(fd: int, data: bytes, deadline_s: float) -> None:
