@@ -17,7 +17,7 @@ setup(
     package_dir={AIRCRAFT_PACKAGE: "aircraft"},
     package_data={
         "jsbsim_wake": ["examples/*.json", "scenarios/*.toml", "sweeps/*.toml", "schemas/*.json",
-                        "control/gains/*.toml"],
+                        "control/gains/*.toml", "layouts/*.json"],
         AIRCRAFT_PACKAGE: ["**/*.xml", "**/*.md"],
     },
 )

@@ -56,19 +56,25 @@ class Session:
     mavlink: a pymavlink connection string (``"udpout:127.0.0.1:14550"``)
         or a :class:`~jsbsim_wake.cli.mavlink_args.MavlinkConfig`; streaming
         paces the session at ``speed`` (default 1).
+    foxglove: serve the session live to Foxglove: ``True`` (127.0.0.1:8765),
+        ``"[HOST:]PORT"`` (loopback only, unless a
+        :class:`~jsbsim_wake.live.LiveConfig` with ``allow_remote`` is given);
+        paces the session at ``speed`` (default 1).
     speed: wall-clock pacing factor (None: as fast as possible).
     """
 
     def __init__(self, scenario: str | os.PathLike[str] | Scenario, *, out: str | os.PathLike[str] | None = None,
                  duration_s: float | None = None, wake: bool = True, record_rate_hz: float | None = None,
-                 mavlink=None, speed: float | None = None, verbose: bool = False) -> None:
+                 mavlink=None, foxglove=None, speed: float | None = None, verbose: bool = False) -> None:
         self.scenario = scenario if isinstance(scenario, Scenario) else load_scenario(os.fspath(scenario))
         stream = _mavlink_config(mavlink)
-        if speed is None and stream is not None:
+        live = _live_config(foxglove)
+        if speed is None and (stream is not None or live is not None):
             speed = 1.0
         self._out = None if out is None else Path(out)
         self._options = RunOptions(duration_s=duration_s, wake=wake, out_path=self._out,
-                                   record_rate_hz=record_rate_hz, stream=stream, speed=speed, verbose=verbose)
+                                   record_rate_hz=record_rate_hz, stream=stream, speed=speed, verbose=verbose,
+                                   live=live)
         self.names: tuple[str, ...] = tuple(a.name for a in self.scenario.aircraft)
         self._index = {n: i for i, n in enumerate(self.names)}
         self._episode = 0
@@ -83,16 +89,22 @@ class Session:
 
         ``seed`` replaces the scenario's turbulence seed for this episode (the
         same seed gives the same episode bit for bit: every episode loads its
-        FDMs afresh).  A reset while an episode runs ends it ("reset").
+        FDMs afresh).  A reset while an episode runs ends it ("reset").  A
+        session served live to Foxglove flies one episode (its server keeps
+        the port for its clients a moment after the episode).
         """
         assert self._loop is not None
-        if not self._fresh or seed is not None:
+        if seed is not None and (isinstance(seed, bool) or not isinstance(seed, (int, np.integer)) or seed < 0):
+            raise InputError(f"seed: must be an integer >= 0, got {seed!r}")
+        if not self._fresh:
+            if self._options.live is not None:
+                raise InputError("reset: a session served live to Foxglove flies one episode; "
+                                 "open a new Session for the next")
             self._loop.interrupt("reset")
-            if not self._fresh:
-                self._episode += 1
-            self._loop = StepLoop(self._scenario_for(seed), self._episode_options())
+            self._episode += 1
+            self._loop = StepLoop(self.scenario, self._episode_options())
         self._fresh = False
-        self._loop.start()
+        self._loop.start(seed=None if seed is None else int(seed))
         return self._observations()
 
     def _episode_options(self) -> RunOptions:
@@ -100,13 +112,6 @@ class Session:
             return self._options
         out = self._out.with_name(f"{self._out.stem}-{self._episode}{self._out.suffix}")
         return replace(self._options, out_path=out)
-
-    def _scenario_for(self, seed: int | None) -> Scenario:
-        if seed is None:
-            return self.scenario
-        if not isinstance(seed, (int, np.integer)) or isinstance(seed, bool) or seed < 0:
-            raise InputError(f"seed: must be an integer >= 0, got {seed!r}")
-        return replace(self.scenario, atmosphere=replace(self.scenario.atmosphere, seed=int(seed)))
 
     def step(self, actions: Actions | None = None) -> dict[str, Observation]:
         """Fly one step.  ``actions``: aircraft name -> :class:`Controls`; the others fly built-in."""
@@ -209,3 +214,14 @@ def _mavlink_config(mavlink):
         from jsbsim_wake.cli.mavlink_args import MavlinkConfig
         return MavlinkConfig(endpoint=parse_endpoint(mavlink))
     return mavlink
+
+
+def _live_config(foxglove):
+    if foxglove is None or foxglove is False:
+        return None
+    from jsbsim_wake.live.config import LiveConfig, parse_live
+    if isinstance(foxglove, LiveConfig):
+        return foxglove
+    if foxglove is True:
+        return parse_live(None, option="foxglove")
+    return parse_live(str(foxglove), option="foxglove")

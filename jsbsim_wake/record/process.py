@@ -30,7 +30,13 @@ WriterFactory = Callable[[], "WriterProcess"]
 
 
 def start_writer() -> subprocess.Popen:
-    """Start the writer process with SIGINT ignored from its first instruction.
+    """Start the writer process (see :func:`start_child`)."""
+    return start_child("jsbsim_wake.record.process")
+
+
+def start_child(module: str) -> subprocess.Popen:
+    """Start ``python -m module`` fed through pipes (the writer, the live server) with SIGINT ignored
+    from its first instruction.
 
     The parent decides how a run ends (a Ctrl-C becomes the finish reason
     "interrupted"), so the writer must survive the SIGINT a terminal sends to
@@ -39,7 +45,7 @@ def start_writer() -> subprocess.Popen:
     spawn (only the main thread may set handlers; elsewhere the writer sets it
     itself as soon as it runs).
     """
-    argv = [sys.executable, "-m", "jsbsim_wake.record.process"]
+    argv = [sys.executable, "-m", module]
     if threading.current_thread() is not threading.main_thread():
         return subprocess.Popen(argv, stdin=subprocess.PIPE, stdout=subprocess.PIPE, bufsize=0, close_fds=True)
     previous = signal.signal(signal.SIGINT, signal.SIG_IGN)

@@ -26,6 +26,7 @@ class RunOptions:
     writer_factory: WriterFactory | None = None  #: gives the recorder's writer process (e.g. EarlyWriter); None: start one
     stream: object | None = None        #: jsbsim_wake.cli.mavlink_args.MavlinkConfig
     speed: float | None = None          #: wall-clock pacing factor; None: as fast as possible
+    live: object | None = None          #: jsbsim_wake.live.LiveConfig: serve the run live in Foxglove
     verbose: bool = False
 
 

@@ -32,6 +32,7 @@ class RunSummary:
     phases: dict[str, tuple[WindowStats, ...]] = field(default_factory=dict)
     out_path: Path | None = None        #: the recording, only when it was written
     backpressure: BackPressure | None = None  #: waits for the recorder's writer; None: not recorded
+    live: object | None = None          #: jsbsim_wake.live.LiveStats of a run served live
 
     @property
     def realtime_factor(self) -> float:
@@ -52,6 +53,8 @@ class RunSummary:
             lines.append(f"recorded        {self.out_path}")
         if self.backpressure is not None:
             lines.append(f"writer waits    {self.backpressure.waits} ({self.backpressure.seconds:.3f} s)")
+        if self.live is not None:
+            lines.append(f"foxglove        {self.live.text()}")
         return "\n".join(lines)
 
 
