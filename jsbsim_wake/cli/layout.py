@@ -14,7 +14,7 @@ def scenario_layout(scenario) -> str:
 
     runner = Runner(scenario)
     tel = runner.sim.telemetry
-    return layout_json(tel.names, tel.leader_index, runner.spans_m)
+    return layout_json(tel.names, tel.leader_index, runner.loop.spans_m)
 
 
 def run(args: argparse.Namespace) -> int:

@@ -2,14 +2,15 @@
 
 The live server sends exactly the messages a recording holds (same topics,
 schemas, bytes): they come from :class:`~jsbsim_wake.record.encode_fast.FastBlockEncoder`
-(its MCAP record headers are cut off) or, for a block it declines, from the
-template :class:`~jsbsim_wake.record.encode.BlockEncoder`.  What differs is
+(its MCAP record headers are cut off).  What differs is
 the rate, chosen per topic by how a viewer uses it:
 
 * data topics (CDR state, wake, autopilot): every row, so that plots are
   those of the recording;
 * visual topics (JSON ``/tf``, ``/scene``, ``/aircraft/<name>/fix``): the
-  last row of each block only; a block spans ``1 / rate_hz`` of simulated time;
+  first row of each block only (the encoder's visual rows: a block spans
+  ``1 / rate_hz`` of simulated time and starts on a multiple of its length,
+  so these are the rows a recording at the same visual rate holds);
 * ``/scene/aircraft`` (shapes that never change): once per simulated second,
   as in the recording, so that a client that joins late gets them soon.
 """
@@ -23,7 +24,7 @@ import numpy as np
 
 from jsbsim_wake.record.blockfmt import MESSAGE_HEADER_BYTES
 from jsbsim_wake.record.channels import message_encoding
-from jsbsim_wake.record.encode import BlockEncoder, RunLayout
+from jsbsim_wake.record.encode import RunLayout
 from jsbsim_wake.record.encode_fast import FastBlockEncoder
 from jsbsim_wake.record.topics import AIRCRAFT_SCENE_TOPIC, EVENTS_TOPIC, SchemaName
 from jsbsim_wake.sim.telemetry import AC
@@ -56,33 +57,22 @@ class LiveEncoder:
         self.events_channel = self._index[EVENTS_TOPIC]
         self._fast = FastBlockEncoder(layout, self._index)
         self._fast.warm_up()
-        self._fallback: BlockEncoder | None = None
         self._shapes_second = -math.inf   # simulated second whose shapes were sent last
 
     def encode(self, aircraft: np.ndarray, pairs: np.ndarray, filaments_ned_m: np.ndarray) -> list[LiveMessage]:
         """Messages of a block of rows (arrays shaped as for :meth:`BlockEncoder.encode`), in time order."""
-        last_ns = int(np.rint(aircraft[-1, 0, AC.T_S] * 1e9)) + self._layout.start_time_ns
         second = math.floor(aircraft[0, 0, AC.T_S] + 1e-9)
         send_shapes = second > self._shapes_second
         if send_shapes:
             self._shapes_second = second
-        visual, shapes = self._visual, self._shapes
+        shapes = self._shapes
         out: list[LiveMessage] = []
         block = self._fast.encode(aircraft, pairs, filaments_ned_m)
-        if block is not None:
-            records = block.records
-            ends = np.append(block.offsets[1:], len(records)).tolist()
-            starts = (block.offsets + MESSAGE_HEADER_BYTES).tolist()
-            for channel, t_ns, start, end in zip(block.channel_ids.tolist(), block.log_ns.tolist(), starts, ends):
-                if visual[channel] and (t_ns != last_ns if channel != shapes else not send_shapes):
-                    continue
-                out.append((channel, t_ns, bytes(records[start:end])))
-            return out
-        if self._fallback is None:
-            self._fallback = BlockEncoder(self._layout)
-        for topic, t_ns, body in self._fallback.encode(aircraft, pairs, filaments_ned_m):
-            channel = self._index[topic]
-            if visual[channel] and (t_ns != last_ns if channel != shapes else not send_shapes):
+        records = block.records
+        ends = np.append(block.offsets[1:], len(records)).tolist()
+        starts = (block.offsets + MESSAGE_HEADER_BYTES).tolist()
+        for channel, t_ns, start, end in zip(block.channel_ids.tolist(), block.log_ns.tolist(), starts, ends):
+            if channel == shapes and not send_shapes:
                 continue
-            out.append((channel, t_ns, body))
+            out.append((channel, t_ns, bytes(records[start:end])))
         return out

@@ -92,6 +92,7 @@ def _serve_run(stdin: BinaryIO, reply: Callable[[bytes], None], hello: dict[str,
         start_time_ns=int(hello["start_time_ns"]),
         spans_m={k: float(v) for k, v in hello["spans_m"].items()},
         phase_names={k: tuple(v) for k, v in hello["phase_names"].items()},
+        visual_every=int(hello.get("visual_every", 1)),
     )
     channels = []
     for topic, schema in layout.topics():

@@ -171,6 +171,8 @@ class LiveSink:
             "start_time_ns": metadata.start_time_ns,
             "spans_m": {k: float(v) for k, v in metadata.spans_m.items()},
             "phase_names": {k: list(v) for k, v in metadata.phase_names.items()},
+            # a block's first row is a visual row, as the recorder's (every k-th step from the first)
+            "visual_every": block_rows(dt_s, config.rate_hz),
         }
         child = start_child("jsbsim_wake.live.server") if process is None else process._take()
         try:

@@ -66,7 +66,7 @@ def _finite_max(values: Sequence[float]) -> float:
 def summarise(*, scenario: str, reason: str, ok: bool, wall_time_s: float, dt_s: float,
               history: History, names: Sequence[str], solo: Mapping[str, SoloReference],
               phase_names: Mapping[str, Sequence[str]], out_path: Path | None,
-              backpressure: BackPressure | None = None) -> RunSummary:
+              backpressure: BackPressure | None = None, live: object | None = None) -> RunSummary:
     """The :class:`RunSummary` of a run whose steps are in ``history`` (one entry per step)."""
     phases = {name: phase_table(history.series(i), solo.get(name), phase_names.get(name, ()), dt_s)
               for i, name in enumerate(names)} if history.n else {}
@@ -77,7 +77,7 @@ def summarise(*, scenario: str, reason: str, ok: bool, wall_time_s: float, dt_s:
         min_separation_m=history.min_separation_m(),
         peak_wake_wind_mps=_finite_max([r.peak_wind_mps for r in rows]),
         peak_p_eff_rad_s=_finite_max([r.peak_p_eff_rad_s for r in rows]),
-        phases=phases, out_path=out_path, backpressure=backpressure)
+        phases=phases, out_path=out_path, backpressure=backpressure, live=live)
 
 
 __all__ = ["RunSummary", "summarise"]
