@@ -35,6 +35,7 @@ SUBCOMMANDS: tuple[str, ...] = (
     "replay",
     "sweep",
     "paper",
+    "layout",
 )
 
 

@@ -9,6 +9,7 @@ means the parent died.
 
 from __future__ import annotations
 
+import os
 import struct
 from enum import IntEnum
 from typing import BinaryIO
@@ -46,6 +47,30 @@ def frame(kind: Frame, payload: bytes = b"") -> bytes:
 def pack_block_head(buffer: bytearray | memoryview, offset: int, rows: int, rows_bytes: int) -> None:
     """Write the head of a BLOCK frame of ``rows`` rows (``rows_bytes`` bytes of them) at ``offset``."""
     BLOCK_HEAD.pack_into(buffer, offset, int(Frame.BLOCK), _ROWS.size + rows_bytes, rows)
+
+
+def write_all(fd: int, data: bytes | memoryview) -> None:
+    """Write all of ``data`` to the blocking descriptor ``fd``."""
+    view = memoryview(data)
+    while view:
+        view = view[os.write(fd, view):]
+
+
+def send_frame(fd: int, kind: Frame, *payload: bytes | memoryview) -> None:
+    """Send one frame whose payload is the concatenation of ``payload`` (blocking; the live view's control frames)."""
+    length = sum(memoryview(p).nbytes for p in payload)
+    write_all(fd, _HEADER.pack(int(kind), length))
+    for part in payload:
+        write_all(fd, part)
+
+
+def frame_bytes(kind: Frame, *payload: bytes) -> bytes:
+    """One whole frame as bytes (for a writer that must hand it over in one non-blocking write)."""
+    return _HEADER.pack(int(kind), sum(len(p) for p in payload)) + b"".join(payload)
+
+
+def rows_header(rows: int) -> bytes:
+    return _ROWS.pack(rows)
 
 
 def split_rows(payload: bytes) -> tuple[int, memoryview]:

@@ -26,6 +26,7 @@ from __future__ import annotations
 
 import math
 import time
+from datetime import datetime, timezone
 from collections.abc import Callable, Mapping
 from dataclasses import replace
 from pathlib import Path
@@ -103,7 +104,18 @@ class StepLoop:
             recorder._check_path(Path(options.out_path))
             every = recorder._decimation(scenario.dt_s, options.record_rate_hz)
             recorder.visual_decimation(scenario.dt_s, every, options.visual_rate_hz)
-        self._build()
+        self._live = None
+        self._live_process = None
+        if options.live is not None:
+            # the live server's start-up (SDK, compiled kernel) overlaps the FDM loading
+            from jsbsim_wake.live.sink import LiveProcess
+            self._live_process = LiveProcess()
+        try:
+            self._build()
+        except BaseException:
+            if self._live_process is not None:
+                self._live_process.close()
+            raise
         self._writer = None
         if options.out_path is not None:
             # take the recorder's writer process now (the CLI started it first thing): its start-up overlaps the trim
@@ -114,6 +126,10 @@ class StepLoop:
         if options.stream is not None:
             self._stream = options.stream.open_streamer(self.sim.telemetry, self.scenario_sysids,
                                                         self.live_parameters)
+        # one start time for every sink: live and recorded messages carry the same log times
+        self._start_time_utc = datetime.now(timezone.utc)
+        if options.live is not None:
+            self._open_live()
         n = len(scenario.aircraft)
         #: the built-in autopilots' controls of the step being sensed, (n, N_CTRL), columns CTL
         self.builtin_controls = np.zeros((n, N_CTRL))
@@ -176,6 +192,32 @@ class StepLoop:
         self.live_parameters = LiveParameters(sc, self.sim.telemetry, self.script_tables,
                                               self.trailer_scripts, alt0)
 
+    def _open_live(self) -> None:
+        """Start the live Foxglove server (InputError if it cannot listen); stop the other outputs if so."""
+        from jsbsim_wake.live import LiveSink
+        from jsbsim_wake.record import RunMetadata
+        sc = self.scenario
+        meta = RunMetadata(scenario_name=sc.name, scenario_text=sc.source_text,
+                           coupling_model=model_text(sc, self.options), start_time_utc=self._start_time_utc,
+                           spans_m=dict(self.spans_m),
+                           phase_names={n: tuple(s.phase_names) for n, s in self.trailer_scripts.items()})
+        try:
+            self._live = LiveSink.open(self.options.live, telemetry=self.sim.telemetry, metadata=meta,
+                                       dt_s=sc.dt_s, process=self._live_process)
+        except BaseException:
+            if self._writer is not None:
+                self._writer.close()
+                self._writer = None
+            if self._stream is not None:
+                self._stream.close()
+                self._stream = None
+            raise
+
+    @property
+    def live_url(self) -> str | None:
+        """The address of the live Foxglove server (``ws://host:port``), if the run is served live."""
+        return self._live.url if self._live is not None else None
+
     def _open_outputs(self) -> None:
         opts, sc, tel = self.options, self.scenario, self.sim.telemetry
         if opts.stream is not None and self._stream is None:
@@ -186,7 +228,7 @@ class StepLoop:
             phase_names = {name: tuple(s.phase_names) for name, s in self.trailer_scripts.items()}
             meta = RunMetadata(
                 scenario_name=sc.name, scenario_text=sc.source_text, coupling_model=model_text(sc, opts),
-                spans_m=dict(self.spans_m), phase_names=phase_names,
+                start_time_utc=self._start_time_utc, spans_m=dict(self.spans_m), phase_names=phase_names,
                 solo_reference=getattr(self, "solo_reference", {}),
                 extra={"dt_s": repr(sc.dt_s), "wake": "on" if opts.wake else "off",
                        **sysids_metadata(tel.names, self.sysids)})
@@ -202,9 +244,10 @@ class StepLoop:
             pass
 
     # ------------------------------------------------------------ life cycle
-    def start(self, progress: Progress | None = None) -> bool:
+    def start(self, progress: Progress | None = None, seed: int | None = None) -> bool:
         """Trim every aircraft, open the outputs and sense the first step.
 
+        ``seed`` replaces the scenario's turbulence seed for this episode.
         Returns False (and :attr:`done` is set, with the reason) if the run
         could not start, for example because a trim failed.
         """
@@ -231,7 +274,7 @@ class StepLoop:
             return False
         if sc.atmosphere.jsbsim_turbulence is not Turbulence.NONE:
             sim.set_turbulence(sc.atmosphere.jsbsim_turbulence.jsbsim_code, sc.atmosphere.turbulence_severity,
-                               sc.atmosphere.turbulence_wind_20ft_mps, sc.atmosphere.seed)
+                               sc.atmosphere.turbulence_wind_20ft_mps, sc.atmosphere.seed if seed is None else seed)
         self.autopilots = BuiltinAutopilots(sc, self.gains, self.trims, self.script_tables,
                                             sim.telemetry, sim._leader_index)
         self.builtin_controls = self.autopilots.controls
@@ -351,11 +394,15 @@ class StepLoop:
             phase = int(ap.phases[i])
             if phase != ap.prev_phases[i]:
                 ap.prev_phases[i] = phase
-                if rec is not None and self.steps > 0:
+                if self.steps > 0 and (rec is not None or self._live is not None):
                     v = sim.vehicles[i]
                     names = (self.trailer_scripts[v.name].phase_names if v.name in self.trailer_scripts
                              else self.leader_script.phase_names)
-                    rec.event(t, LogLevel.INFO, f"{v.name}: phase {names[phase]!r}")
+                    message = f"{v.name}: phase {names[phase]!r}"
+                    if rec is not None:
+                        rec.event(t, LogLevel.INFO, message)
+                    if self._live is not None:
+                        self._live.event(t, LogLevel.INFO, message)
 
     def _act(self, overrides: Mapping[int, np.ndarray] | None) -> None:
         sim, tel = self.sim, self.sim.telemetry
@@ -379,6 +426,8 @@ class StepLoop:
             self._stream.update(tel)
             for change in self._stream.take_changes():
                 self._apply_live_change(change, t)
+        if self._live is not None:
+            self._live.update(tel)
         self.history.append(tel.aircraft)
         if self._not_finite:
             raise RunFault("diverged: a state is not a number", t)
@@ -451,9 +500,16 @@ class StepLoop:
                 reason, ok = (f"{reason}; {exc}" if not ok else str(exc)), False
         if self._stream is not None:
             self._stream.close()
+        live = None
+        if self._live is not None:
+            self._live.event(t_end, LogLevel.INFO if ok else LogLevel.ERROR, f"run stopped: {reason}")
+            live = self._live.close()
+            self._live = None
+        elif self._live_process is not None:
+            self._live_process.close()
         self.reason, self.ok = reason, ok
         self.summary = summarise(
             scenario=self.scenario.name, reason=reason, ok=ok, wall_time_s=time.perf_counter() - self._wall0,
             dt_s=dt, history=self.history, names=self.sim.telemetry.names, solo=getattr(self, "solo", {}),
             phase_names={n: s.phase_names for n, s in self.trailer_scripts.items()}, out_path=recorded,
-            backpressure=self._recorder.backpressure if self._recorder is not None else None)
+            backpressure=self._recorder.backpressure if self._recorder is not None else None, live=live)

@@ -49,6 +49,11 @@ class Runner:
         return self.loop.trailer_scripts
 
     @property
+    def live_url(self) -> str | None:
+        """The address of the live Foxglove server, if the run is served live."""
+        return self.loop.live_url
+
+    @property
     def history(self):
         """The run's full-rate history (:class:`~jsbsim_wake.metrics.history.History`)."""
         return self.loop.history
