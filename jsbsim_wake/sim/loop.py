@@ -335,12 +335,19 @@ class StepLoop:
         """
         if self.done:
             return
-        if not self._guarded(self._act, overrides):
-            return
-        if self.steps >= self.n_steps:
-            self._stop("completed", True)
-        else:
-            self._guarded(self._sense)
+        try:
+            self._act(overrides)
+            if self.steps >= self.n_steps:
+                self._stop("completed", True)
+            else:
+                self._sense()
+        except RunFault as exc:
+            self._stop(str(exc), False)
+        except KeyboardInterrupt:
+            self._stop("interrupted", False)
+            raise
+        except Exception as exc:  # a crash inside one FDM or a controller: stop cleanly, keep the record
+            self._stop(f"error: {type(exc).__name__}: {exc}", False)
 
     def _guarded(self, fn, *args) -> bool:
         try:
@@ -361,6 +368,7 @@ class StepLoop:
         tail = (*ctl, io.write_map, io.writes)
         self._getters = io.getters
         self._reads = io.reads
+        self._fdm_runs = [v.fdm.run for v in sim.vehicles]
         if sim.wake_mode is WakeMode.STRAIGHT:
             self._sense_head = (
                 io.reads, io.read_map, sim.raw, sim.origin_ecef_m, sim.R_ned0_from_ecef, sim._tips,
@@ -437,9 +445,9 @@ class StepLoop:
                 self._progress(t, self.duration_s)
         for setter, value in zip(sim.io.setters, sim.io.writes.tolist()):
             setter(value)
-        for v in sim.vehicles:
-            if not v.run():
-                raise RunFault(f"JSBSim stopped aircraft {v.name!r}", t)
+        for k, run in enumerate(self._fdm_runs):
+            if not run():
+                raise RunFault(f"JSBSim stopped aircraft {sim.vehicles[k].name!r}", t)
         self.steps += 1
         if self._pacer is not None:
             self._pacer.pace(t + self.scenario.dt_s)
