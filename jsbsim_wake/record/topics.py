@@ -92,8 +92,10 @@ def field_name(column: AC | PAIR) -> str:
 
 #: Telemetry columns carried by the state topic, in message order.
 STATE_COLUMNS: tuple[AC, ...] = tuple(AC(i) for i in range(AC.T_S, AC.FUEL_FLOW_KG_S + 1))
-#: Columns carried by the wake topic (after ``t_s``), in message order.
-WAKE_COLUMNS: tuple[AC, ...] = tuple(AC(i) for i in range(AC.WIND_BX_MPS, AC.R_EFF_RAD_S + 1))
+#: Columns carried by the wake topic (after ``t_s``), in message order: the wake, then the shared
+#: turbulence field (NaN when ``turbulence_field`` is not ``"shared"``).
+WAKE_COLUMNS: tuple[AC, ...] = (tuple(AC(i) for i in range(AC.WIND_BX_MPS, AC.R_EFF_RAD_S + 1))
+                                + tuple(AC(i) for i in range(AC.TURBULENCE_N_MPS, AC.TURBULENCE_R_RAD_S + 1)))
 #: Columns carried by the autopilot topic (after ``t_s``; ``phase`` is an integer field).
 AUTOPILOT_COLUMNS: tuple[AC, ...] = tuple(AC(i) for i in range(AC.CMD_X_M, AC.REL_Z_M + 1))
 #: Per-generator fields inside a wake message's ``generators`` array.

@@ -51,7 +51,7 @@ from jsbsim_wake.sim.run_summary import RunOptions, model_text
 from jsbsim_wake.sim.solo import measure_solo_reference
 from jsbsim_wake.sim.summary import RunSummary, summarise
 from jsbsim_wake.sim.script import ScriptTables, TrailerScript
-from jsbsim_wake.sim.step_kernel import SENSE, control_step, sense_straight
+from jsbsim_wake.sim.step_kernel import SENSE, control_step, sense_straight, sense_straight_turbulent
 from jsbsim_wake.sim.telemetry import AC
 
 #: Checks other than NaN (limits, the progress callback) run at this fraction of the steps.
@@ -72,11 +72,6 @@ class StepLoop:
             raise InputError(f"--duration: must be > 0, got {self.duration_s}")
         if options.speed is not None and not options.speed > 0:
             raise InputError(f"--speed: must be > 0, got {options.speed}")
-        if scenario.atmosphere.shared_turbulence() is not None:
-            # the field exists (jsbsim_wake.physics.turbulence) but is not in the step loop yet:
-            # refuse rather than run without the turbulence the scenario asks for
-            raise InputError("atmosphere.turbulence_field: \"shared\" is not wired into the step loop "
-                             "yet; use \"jsbsim\" (JSBSim's own turbulence per aircraft)")
         leaders = [a for a in scenario.aircraft if a.role is Role.LEADER]
         if len(leaders) != 1:
             raise InputError(f"aircraft: exactly one leader is supported, got {len(leaders)}")
@@ -127,6 +122,7 @@ class StepLoop:
         #: full-rate copies of the columns the summary and the metrics need (one entry per step)
         self.history = History(n, self.n_steps, options.history_columns)
         self._not_finite = False
+        self.turbulence = None      # the shared field's TurbulenceBridge, built by start() (issue 14)
         self._controllers: dict[int, Callable] = {}
         self._observe = None
         self._wall0 = time.perf_counter()
@@ -189,7 +185,9 @@ class StepLoop:
                 spans_m=dict(self.spans_m), phase_names=phase_names,
                 solo_reference=getattr(self, "solo_reference", {}),
                 extra={"dt_s": repr(sc.dt_s), "wake": "on" if opts.wake else "off",
-                       **sysids_metadata(tel.names, self.sysids)})
+                       **sysids_metadata(tel.names, self.sysids),
+                       **(self.turbulence.metadata() if self.turbulence is not None
+                          else {"turbulence_field": sc.atmosphere.turbulence_field.value})})
             self._recorder = Recorder.open(opts.out_path, telemetry=tel, metadata=meta, dt_s=sc.dt_s,
                                            record_rate_hz=opts.record_rate_hz,
                                            visual_rate_hz=opts.visual_rate_hz, writer=self._writer)
@@ -225,6 +223,7 @@ class StepLoop:
             self._stop(f"trim failed: {exc.reason}", False)
             return False
         try:
+            self.turbulence = self._build_turbulence()     # issue 14: the shared field (None: off)
             self._open_outputs()
         except WakeError as exc:
             self._stop(str(exc), False)
@@ -312,10 +311,27 @@ class StepLoop:
             self._stop(f"error: {type(exc).__name__}: {exc}", False)
         return False
 
+    def _build_turbulence(self):
+        """The shared turbulence field (issue 14), generated once from the trimmed geometry; None when off."""
+        sc, sim = self.scenario, self.sim
+        config = sc.atmosphere.shared_turbulence()
+        if config is None:
+            return None
+        from jsbsim_wake.physics.turbulence.shared import SharedTurbulence
+        from jsbsim_wake.sim.turbulence_bridge import TurbulenceBridge
+        lead = sc.aircraft[self.lead_index]
+        altitude_m = lead.altitude_m if lead.altitude_m is not None else sc.origin_alt_m
+        shared = SharedTurbulence.build(config, altitude_m, sc.atmosphere.wind_ned_mps,
+                                        [v.geometry for v in sim.vehicles], sc.coupling)
+        return TurbulenceBridge(shared, sim.R_ned0_from_ecef)
+
     def _build_kernel_args(self) -> None:
         sim, tel, io = self.sim, self.sim.telemetry, self.sim.io
         ctl = self.autopilots.control_args()
         tail = (*ctl, io.write_map, io.writes)
+        turb = self.turbulence
+        # the shared field has a kernel of its own: without it the step is today's, bit for bit
+        self._sense_kernel = sense_straight if turb is None else sense_straight_turbulent
         self._getters = io.getters
         self._reads = io.reads
         if sim.wake_mode is WakeMode.STRAIGHT:
@@ -324,7 +340,7 @@ class StepLoop:
                 sim._span_eff, sim._segments, sim._w_alpha, sim._w_beta, sim._lengths, sim.model.rate_terms,
                 sim._code, sim._k, sim._nu, sim.wake, tel.filament_length_m, sim.gust_ned_fps,
                 sim.rates_eff, tel.aircraft, tel.pairs, tel.filaments_ned_m)
-            self._sense_tail = tail
+            self._sense_tail = tail if turb is None else (*tail, *turb.args)
         else:
             self._sense_head = None
             self._control_tail = (*tail, sim.gust_ned_fps, sim.rates_eff)
@@ -334,11 +350,13 @@ class StepLoop:
         dt = self.scenario.dt_s
         if self._sense_head is not None:
             self._reads[:] = [g() for g in self._getters]
-            flags = sense_straight(*self._sense_head, t, dt, *self._sense_tail)
+            flags = self._sense_kernel(*self._sense_head, t, dt, *self._sense_tail)
         else:
             sim = self.sim
             sim.read_states()
             sim.couple()
+            if self.turbulence is not None:
+                self.turbulence.step(t, sim.telemetry.aircraft, sim.gust_ned_fps, sim.rates_eff)
             flags = control_step(t, dt, sim.telemetry.aircraft, *self._control_tail)
         if flags:
             self._not_finite = bool(flags & SENSE.NOT_FINITE)

@@ -5,7 +5,10 @@ One call per step (:func:`sense_straight`) does, in this order::
     flat reads -> raw rows (io_layout) -> wake bridge (effective wind and
     rates, telemetry) -> script commands -> built-in autopilots -> flat writes
 
-so that no Python runs per aircraft or per pair.  In path mode the bridge is
+so that no Python runs per aircraft or per pair.  With the shared turbulence
+field on, :func:`sense_straight_turbulent` (chosen when the run starts) adds
+the field's wind and rates after the wake bridge
+(:mod:`~jsbsim_wake.sim.turbulence_bridge`).  In path mode the bridge is
 Python-driven (:class:`~jsbsim_wake.sim.path_bridge.PathBridge`), and the
 loop calls :func:`control_step` after it instead.
 
@@ -27,6 +30,7 @@ from jsbsim_wake.sim.bridge import bridge_step
 from jsbsim_wake.sim.io_layout import pack_controls, pack_wake, raw_from_reads
 from jsbsim_wake.sim.script import script_commands
 from jsbsim_wake.sim.telemetry import AC
+from jsbsim_wake.sim.turbulence_bridge import turbulence_bridge
 
 
 class SENSE(IntEnum):
@@ -85,6 +89,31 @@ def sense_straight(reads, read_map, raw, origin_ecef_m, R_ned0_from_ecef, tips_b
     bridge_step(raw, origin_ecef_m, R_ned0_from_ecef, tips_b, effective_span_m, segments_b, w_alpha,
                 w_beta, lengths_m, rate_terms, model_code, core_coefficient, viscosity_m2_s, wake_on,
                 filament_length_m, leader_index, gust_ned_fps, rates_eff, tel, tel_pairs, tel_fil)
+    return control_step(t_s, dt_s, tel, role_code, start_m, moves, n_moves, phase_starts_s, n_phases,
+                        leader_starts_s, leader_commands, leader_phase_of, n_leader, leader_index, gains,
+                        trim, ap_state, commands, phases, prev_phases, controls, write_map, writes,
+                        gust_ned_fps, rates_eff)
+
+
+@njit(cache=True)
+def sense_straight_turbulent(reads, read_map, raw, origin_ecef_m, R_ned0_from_ecef, tips_b, effective_span_m,
+                             segments_b, w_alpha, w_beta, lengths_m, rate_terms, model_code, core_coefficient,
+                             viscosity_m2_s, wake_on, filament_length_m, gust_ned_fps, rates_eff, tel,
+                             tel_pairs, tel_fil, t_s, dt_s, role_code, start_m, moves, n_moves, phase_starts_s,
+                             n_phases, leader_starts_s, leader_commands, leader_phase_of, n_leader,
+                             leader_index, gains, trim, ap_state, commands, phases, prev_phases, controls,
+                             write_map, writes, *turbulence):
+    """:func:`sense_straight` with the shared turbulence field added to the wake before the writes.
+
+    ``turbulence``: :attr:`TurbulenceBridge.args <jsbsim_wake.sim.turbulence_bridge.TurbulenceBridge.args>`.
+    A kernel of its own, chosen when the run starts, so that a run without the
+    shared field calls :func:`sense_straight` unchanged (bit-identical, no cost).
+    """
+    raw_from_reads(reads, read_map, raw)
+    bridge_step(raw, origin_ecef_m, R_ned0_from_ecef, tips_b, effective_span_m, segments_b, w_alpha,
+                w_beta, lengths_m, rate_terms, model_code, core_coefficient, viscosity_m2_s, wake_on,
+                filament_length_m, leader_index, gust_ned_fps, rates_eff, tel, tel_pairs, tel_fil)
+    turbulence_bridge(t_s, tel, gust_ned_fps, rates_eff, *turbulence)
     return control_step(t_s, dt_s, tel, role_code, start_m, moves, n_moves, phase_starts_s, n_phases,
                         leader_starts_s, leader_commands, leader_phase_of, n_leader, leader_index, gains,
                         trim, ap_state, commands, phases, prev_phases, controls, write_map, writes,

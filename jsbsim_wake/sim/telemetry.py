@@ -79,6 +79,14 @@ class AC(IntEnum):
     REL_Y_M = 45
     REL_Z_M = 46
     PHASE = 47              #: index of the script phase in force (leaders: -1)
+    # the shared turbulence field (physics.turbulence), kept apart from the wake above; the gust
+    # channel and the rates written to JSBSim are the sums.  NaN unless turbulence_field = "shared".
+    TURBULENCE_N_MPS = 48   #: shared-field effective turbulent wind, north, m/s (air velocity over ground)
+    TURBULENCE_E_MPS = 49   #: shared-field effective turbulent wind, east, m/s
+    TURBULENCE_D_MPS = 50   #: shared-field effective turbulent wind, down, m/s
+    TURBULENCE_P_RAD_S = 51  #: shared-field effective air roll rate, body, rad/s
+    TURBULENCE_Q_RAD_S = 52  #: shared-field effective air pitch rate, body, rad/s
+    TURBULENCE_R_RAD_S = 53  #: shared-field effective air yaw rate, body, rad/s
 
 
 class PAIR(IntEnum):

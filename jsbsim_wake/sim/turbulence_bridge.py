@@ -1,0 +1,110 @@
+"""The shared turbulence field in the step: sampled on every aircraft, added to the wake (compiled).
+
+With ``[atmosphere] turbulence_field = "shared"`` the step loop holds one
+:class:`TurbulenceBridge`.  Each step, after the wake bridge has written the
+wake's effective wind into ``gust_ned_fps`` and its rates into
+``rates_eff`` (and before the flat writes), :func:`turbulence_bridge`
+samples the field on every aircraft along the paper's receiver lines
+(:func:`~jsbsim_wake.physics.turbulence.sample.turbulence_step`) and *adds*
+the turbulent wind and rates to them: JSBSim receives wake + turbulence in
+``atmosphere/gust-*-fps`` and ``wake/{p,q,r}-eff-rad_sec``.  The telemetry
+keeps the two apart: ``AC.WIND_*``, ``AC.P_EFF_RAD_S`` .. are the wake
+alone, ``AC.TURBULENCE_*`` the field alone.
+
+Frames.  The field is a flat-earth field in the run's VL frame (NED axes at
+the VL origin), where ``AC.N_M .. AC.D_M`` place each aircraft.  The
+attitude JSBSim reports is against the aircraft's *local* NED, and the gust
+channel is in local NED too, so each aircraft's ``R_ned_from_ned0`` (local
+NED from VL NED, through ECEF) turns the body rotation into
+``R_b_from_ned0 = R_b_from_ned R_ned_from_ned0`` for the sampling, and the
+sampled wind back into local NED for the gust channel and the recording.
+Over a 600 s run tens of kilometres from the origin this is a fraction of a
+degree, but it costs two 3x3 products per aircraft.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+from numba import njit
+
+from jsbsim_wake.physics.frames import R_b_from_ned, matmul3, matmul3_T
+from jsbsim_wake.physics.geodesy import R_ned_from_ecef
+from jsbsim_wake.physics.turbulence.sample import TurbulenceOut, turbulence_step
+from jsbsim_wake.physics.turbulence.shared import SharedTurbulence
+from jsbsim_wake.sim.telemetry import AC
+from jsbsim_wake.units import FT_PER_M
+
+
+class TurbulenceBridge:
+    """The generated field and the scratch arrays of :func:`turbulence_bridge` (set-up time only)."""
+
+    def __init__(self, shared: SharedTurbulence, R_ned0_from_ecef: np.ndarray) -> None:
+        n = shared.n_aircraft
+        self.shared = shared
+        self.positions_ned_m = np.zeros((n, 3))
+        self.R_b_from_ned0 = np.zeros((n, 3, 3))
+        self.R_ned_from_ned0 = np.zeros((n, 3, 3))
+        self.out = shared.new_output()
+        head, tail = shared.kernel_args()
+        #: every argument of :func:`turbulence_bridge` after ``rates_eff``
+        self.args = (*head, *tail, np.ascontiguousarray(R_ned0_from_ecef, dtype=float),
+                     self.positions_ned_m, self.R_b_from_ned0, self.R_ned_from_ned0, self.out)
+
+    def metadata(self) -> dict[str, str]:
+        """What produced the field, for the run file's metadata (``turbulence_*`` keys, text)."""
+        f = self.shared.field
+        d = f.design
+        return {"turbulence_field": "shared", "turbulence_seed": str(f.seed),
+                "turbulence_spectrum": f.spectrum.value,
+                "turbulence_sigma_ned_mps": repr(tuple(round(float(s), 6) for s in f.intensity.sigma_mps)),
+                "turbulence_length_m": repr(tuple(round(float(x), 3) for x in f.intensity.length_m)),
+                "turbulence_period_m": repr(float(d.period_m)),
+                "turbulence_spacing_m": repr(tuple(round(float(x), 4) for x in d.spacing_m)),
+                "turbulence_cells": str(d.n_cells),
+                "turbulence_memory_mb": f"{f.values.nbytes / 1e6:.1f}",
+                "turbulence_advection_ned_mps": repr(tuple(float(w) for w in f.wind_ned_mps))}
+
+    def step(self, t_s: float, tel: np.ndarray, gust_ned_fps: np.ndarray, rates_eff: np.ndarray) -> None:
+        """:func:`turbulence_bridge` with this bridge's arrays (path mode; straight mode fuses it)."""
+        turbulence_bridge(t_s, tel, gust_ned_fps, rates_eff, *self.args)
+
+
+@njit(cache=True)
+def turbulence_bridge(t_s, tel, gust_ned_fps, rates_eff, values, spacing_m, R_box_from_ned, wind_ned_mps,
+                      segments_b, w_alpha, w_beta, lengths_m, rate_terms, gl_nodes, gl_weights,
+                      R_ned0_from_ecef, positions_ned_m, R_b_from_ned0, R_ned_from_ned0, out):
+    """Add the shared field's effective wind and rates to the wake's, for every aircraft.
+
+    t_s:          run time, s (the field was frozen at t = 0 and is advected with its mean wind);
+    tel:          telemetry rows (n, len(AC)); reads ``LAT_RAD``, ``LON_RAD``, ``N_M .. D_M`` (VL
+                  NED, m) and ``PHI_RAD .. PSI_RAD`` (local NED); writes ``TURBULENCE_*`` (wind in
+                  local NED, m/s; air rates, body, rad/s);
+    gust_ned_fps: (n, 3) local NED, ft/s, in: the wake; out: wake + turbulence;
+    rates_eff:    (n, 3) rad/s, in: the wake's p, q, r_eff; out: wake + turbulence;
+    values .. gl_weights: :meth:`SharedTurbulence.kernel_args
+                  <jsbsim_wake.physics.turbulence.shared.SharedTurbulence.kernel_args>` (head, tail);
+    R_ned0_from_ecef: (3, 3) the VL origin's NED;
+    positions_ned_m (n, 3), R_b_from_ned0, R_ned_from_ned0 (n, 3, 3), out (n, 6): scratch
+                  (``out`` holds the field's result in VL NED, columns TurbulenceOut).
+    """
+    n = tel.shape[0]
+    for i in range(n):
+        r = tel[i]
+        for j in range(3):
+            positions_ned_m[i, j] = r[AC.N_M + j]
+        R_loc = matmul3_T(R_ned_from_ecef(r[AC.LAT_RAD], r[AC.LON_RAD]), R_ned0_from_ecef)
+        R_ned_from_ned0[i] = R_loc
+        R_b_from_ned0[i] = matmul3(R_b_from_ned(r[AC.PHI_RAD], r[AC.THETA_RAD], r[AC.PSI_RAD]), R_loc)
+    turbulence_step(values, spacing_m, R_box_from_ned, wind_ned_mps, t_s, positions_ned_m, R_b_from_ned0,
+                    segments_b, w_alpha, w_beta, lengths_m, rate_terms, gl_nodes, gl_weights, out)
+    for i in range(n):
+        R_loc = R_ned_from_ned0[i]
+        r = tel[i]
+        for j in range(3):
+            w = (R_loc[j, 0] * out[i, TurbulenceOut.N_MPS] + R_loc[j, 1] * out[i, TurbulenceOut.E_MPS]
+                 + R_loc[j, 2] * out[i, TurbulenceOut.D_MPS])
+            r[AC.TURBULENCE_N_MPS + j] = w
+            gust_ned_fps[i, j] += w * FT_PER_M
+            rate = out[i, TurbulenceOut.P_RAD_S + j]
+            r[AC.TURBULENCE_P_RAD_S + j] = rate
+            rates_eff[i, j] += rate
