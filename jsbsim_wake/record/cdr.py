@@ -58,6 +58,9 @@ _SEPARATOR = "=" * 80
 #: float64 columns of each message after the timestamp, in order.
 STATE_VALUES: tuple[AC, ...] = STATE_COLUMNS
 WAKE_VALUES: tuple[AC, ...] = (AC.T_S, *WAKE_COLUMNS)
+#: The wake message of files written before the shared turbulence field (issue 14): no
+#: ``turbulence_*`` fields.  The reader still decodes them (those columns read NaN).
+LEGACY_WAKE_VALUES: tuple[AC, ...] = tuple(c for c in WAKE_VALUES if c < AC.TURBULENCE_N_MPS)
 AUTOPILOT_VALUES: tuple[AC, ...] = (AC.T_S, *AUTOPILOT_COLUMNS)
 
 _U32 = struct.Struct("<I")
@@ -108,9 +111,12 @@ def generator_field(j: int) -> str:
     return f"generator{j}"
 
 
-def wake_dtype(generators: Sequence[str]) -> np.dtype:
-    """One ``AircraftWake`` message whose ``generators`` sequence holds these names, in order."""
-    cursor = _stamped(len(WAKE_VALUES))
+def wake_dtype(generators: Sequence[str], values: Sequence[AC] = WAKE_VALUES) -> np.dtype:
+    """One ``AircraftWake`` message whose ``generators`` sequence holds these names, in order.
+
+    ``values``: the float64 fields before ``generators`` (:data:`LEGACY_WAKE_VALUES` for old files).
+    """
+    cursor = _stamped(len(values))
     cursor.add("generator_count", "<u4")
     for j, name in enumerate(generators):
         cursor.add_string(f"{generator_field(j)}_name", name)

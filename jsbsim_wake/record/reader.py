@@ -193,8 +193,14 @@ def _decode_cdr(topic: str, bodies: list[bytes], names: tuple[str, ...]) -> Colu
     if kind is AircraftTopic.WAKE:
         me = topic.split("/")[2]
         generators = [gen for gen in names if gen != me]
-        records = _records(topic, bodies, cdr.wake_dtype(generators))
-        columns = _value_columns(records, cdr.WAKE_VALUES)
+        values = cdr.WAKE_VALUES
+        legacy = cdr.wake_dtype(generators, cdr.LEGACY_WAKE_VALUES)
+        if bodies and all(len(b) == legacy.itemsize for b in bodies):
+            values = cdr.LEGACY_WAKE_VALUES       # a file from before the shared turbulence field
+        records = _records(topic, bodies, cdr.wake_dtype(generators, values))
+        columns = _value_columns(records, values)
+        for c in cdr.WAKE_VALUES[len(values):]:
+            columns[field_name(c)] = np.full(records.size, np.nan)
         for j, gen in enumerate(generators):
             if records.size and (records[f"{cdr.generator_field(j)}_name"] != gen.encode()).any():
                 raise InputError(f"{topic}: generator {j} is not {gen!r}")
