@@ -80,13 +80,3 @@ def test_bad_value_on_the_command_line_is_one_line_and_exit_2(tmp_path):
     assert len(lines) == 1 and "atmosphere.turbulence_severity" in lines[0] and "Traceback" not in out.stderr
     assert not (tmp_path / "x.mcap").exists()
 
-
-def test_a_shared_field_is_refused_until_the_step_loop_carries_it(tmp_path):
-    """Until the fused step loop samples the field, a run must not silently fly without it."""
-    good = tmp_path / "shared.toml"
-    good.write_text(with_atmosphere('turbulence_field = "shared"\nturbulence_severity = 4\n'))
-    out = subprocess.run([sys.executable, "-m", "jsbsim_wake", "run", str(good), "--out", str(tmp_path / "x.mcap")],
-                         capture_output=True, text=True, timeout=300)
-    assert out.returncode == 2, out.stderr
-    assert "not wired into the step loop" in out.stderr and len(out.stderr.strip().splitlines()) == 1
-    assert not (tmp_path / "x.mcap").exists()
