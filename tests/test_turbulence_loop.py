@@ -35,10 +35,11 @@ TURBULENCE = [c for c in AC if c.name.startswith("TURBULENCE_")]
 NOT_TURBULENCE = [c for c in AC if not c.name.startswith("TURBULENCE_")]
 
 
-def refueling(extra: str = ""):
-    assert ATM in REFUELING
-    text = REFUELING.replace(ATM, ATM + extra)
-    return parse_scenario(tomllib.loads(text), name="refueling", source_text=text)
+def refueling(extra: str = "", name: str = "refueling"):
+    base = bundled_scenarios()[name].read_text()
+    assert ATM in base
+    text = base.replace(ATM, ATM + extra)
+    return parse_scenario(tomllib.loads(text), name=name, source_text=text)
 
 
 class CalmField(StepLoop):
@@ -72,8 +73,9 @@ def test_a_calm_shared_field_flies_exactly_the_field_off_run():
     assert np.abs(off[:, 1, AC.WIND_D_MPS]).max() > 0.0   # the receiver does feel a wake
 
 
-def test_jsbsim_receives_wake_plus_turbulence_and_the_recording_keeps_them_apart():
-    loop = StepLoop(refueling(SHARED), RunOptions(duration_s=2.0))
+@pytest.mark.parametrize("name", ["refueling", "refueling-racetrack"])   # straight and path mode
+def test_jsbsim_receives_wake_plus_turbulence_and_the_recording_keeps_them_apart(name):
+    loop = StepLoop(refueling(SHARED, name), RunOptions(duration_s=2.0))
     assert loop.start()
     gust = ("atmosphere/gust-north-fps", "atmosphere/gust-east-fps", "atmosphere/gust-down-fps")
     rates = ("wake/p-eff-rad_sec", "wake/q-eff-rad_sec", "wake/r-eff-rad_sec")
