@@ -253,6 +253,9 @@ class StepLoop:
             raise RuntimeError("StepLoop.start: an episode is started once")
         self.reason = "running"
         self._progress = progress
+        if seed is not None:
+            # this episode's turbulence (JSBSim's per aircraft, or the shared field) draws from it
+            self.scenario = replace(self.scenario, atmosphere=replace(self.scenario.atmosphere, seed=int(seed)))
         sc, sim = self.scenario, self.sim
         self._wall0 = time.perf_counter()
         try:
@@ -273,7 +276,7 @@ class StepLoop:
             return False
         if sc.atmosphere.jsbsim_turbulence is not Turbulence.NONE:
             sim.set_turbulence(sc.atmosphere.jsbsim_turbulence.jsbsim_code, sc.atmosphere.turbulence_severity,
-                               sc.atmosphere.turbulence_wind_20ft_mps, sc.atmosphere.seed if seed is None else seed)
+                               sc.atmosphere.turbulence_wind_20ft_mps, sc.atmosphere.seed)
         self.autopilots = BuiltinAutopilots(sc, self.gains, self.trims, self.script_tables,
                                             sim.telemetry, sim._leader_index)
         self.builtin_controls = self.autopilots.controls
