@@ -14,9 +14,7 @@ import tomllib
 import numpy as np
 import pytest
 
-from jsbsim_wake.physics.coupling import CouplingModel
 from jsbsim_wake.scenario import bundled_scenarios, parse_scenario
-from jsbsim_wake.sim.engine import AircraftSetup, CoSimulation
 from jsbsim_wake.sim.loop import StepLoop
 from jsbsim_wake.sim.run import RunOptions
 from jsbsim_wake.sim.telemetry import AC
@@ -66,20 +64,20 @@ def test_formation_beside_the_tip_needs_less_thrust_than_solo(record_property, y
 
 @pytest.mark.parametrize("side", [1.0, -1.0])
 def test_at_half_span_the_trailer_rolls_towards_the_leader(side):
-    """Open loop from a trimmed state: the wake alone rolls the trailer towards the leader."""
-    sim = CoSimulation([AircraftSetup("lead", "paper_uav", (0.0, 0.0, 0.0), 19.8171,
-                                      geometry=PAPER_GEOMETRY),
-                        AircraftSetup("wing", "paper_uav", (-2 * B, side * 0.5 * B, 0.0), 19.8171,
-                                      role="trailer", leader="lead", geometry=PAPER_GEOMETRY)],
-                       CouplingModel.paper_best(), origin_lat_rad=0.57, origin_lon_rad=-1.69,
-                       origin_alt_m=150.0)
-    sim.initialise()
+    """Open loop from a trimmed state: the wake alone rolls the trailer towards the leader.
+
+    The trailer holds its trimmed controls (the caller's controls in the loop), the leader
+    flies its autopilot.
+    """
+    sc = _hold_scenario("formation", [2.0, side * 0.5, 0.0], 1.0)
+    loop = StepLoop(sc, RunOptions())
+    assert loop.start(), loop.reason
+    trim = loop.trims["wing"]
+    held = {1: (trim.aileron, trim.elevator, trim.rudder, trim.throttle)}
     for _ in range(36):                               # 0.3 s
-        sim.step()
-    sim.read_states()
-    sim.couple()
-    phi = sim.telemetry.aircraft[1, AC.PHI_RAD]
-    p_eff = sim.telemetry.aircraft[1, AC.P_EFF_RAD_S]
+        loop.act(held)
+    row = loop.sim.telemetry.aircraft[1]
+    phi, p_eff = row[AC.PHI_RAD], row[AC.P_EFF_RAD_S]
     # leader on the left (side = +1): roll left (phi < 0); mirrored on the right
     assert side * phi < -math.radians(2.0)
     assert side * p_eff < 0

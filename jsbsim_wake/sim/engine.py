@@ -32,7 +32,7 @@ from jsbsim_wake.physics.geodesy import R_ned_from_ecef, ecef_from_geodetic, geo
 from jsbsim_wake.physics.geometry import effective_tips_b
 from jsbsim_wake.physics.path_wake import PathWakeConfig
 from jsbsim_wake.scenario import WakeMode
-from jsbsim_wake.sim.bridge import N_RAW, RAW, bridge_step
+from jsbsim_wake.sim.bridge import N_RAW, bridge_step
 from jsbsim_wake.sim.io_layout import IoLayout, pack_controls, pack_wake, raw_from_reads
 from jsbsim_wake.sim.telemetry import Telemetry
 from jsbsim_wake.sim.vehicle import Vehicle, geometry_from_metrics
@@ -245,17 +245,8 @@ class CoSimulation:
             setters[0](g[0]); setters[1](g[1]); setters[2](g[2])
             setters[3](r[0]); setters[4](r[1]); setters[5](r[2])
 
-    def step(self) -> None:
-        """read -> couple -> write -> run every FDM once."""
-        self.read_states()
-        self.couple()
-        self.write_wake()
-        for v in self.vehicles:
-            if not v.run():
-                raise RunFault(f"JSBSim stopped aircraft {v.name!r}", float(self.raw[0, RAW.T_S]))
-        self.steps += 1
-
     def step_bare(self) -> None:
-        """The FDMs alone (the benchmark's reference)."""
+        """The FDMs alone, nothing else (the benchmark's reference; a run steps through
+        :class:`~jsbsim_wake.sim.loop.StepLoop`)."""
         for run in self._runs:
             run()

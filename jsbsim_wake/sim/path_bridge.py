@@ -28,13 +28,14 @@ import math
 import numpy as np
 from numba import njit
 
-from jsbsim_wake.physics.coupling import OUT_SIZE
+from jsbsim_wake.physics.coupling import OUT, OUT_SIZE
 from jsbsim_wake.physics.frames import R_b_from_ned, matmul3, matTvec3, matvec3
 from jsbsim_wake.physics.geodesy import R_ned_from_ecef
 from jsbsim_wake.physics.path_wake import (DECAY_CODE, NEAR_FIELD_CODE, PathWakeConfig,
                                            WakeHistory, gather_vertices, history_advance,
                                            history_emit, history_seed_straight, path_evaluate)
-from jsbsim_wake.sim.bridge import bridge_step
+from jsbsim_wake.sim.bridge import RAW, bridge_step
+from jsbsim_wake.sim.telemetry import AC, N_PAIR
 from jsbsim_wake.units import FT_PER_M, KG_M3_PER_SLUG_FT3, M_PER_FT, N_PER_LBF
 
 
@@ -62,27 +63,27 @@ def path_bridge_step(raw, origin_ecef_m, R_ned0_from_ecef, tips_b, effective_spa
                 viscosity_m2_s, False, filament_length_m, leader_index,
                 gust_ned_fps, rates_eff, tel, tel_pairs, tel_fil)
     n = raw.shape[0]
-    ecef = raw[:, 4:7] * M_PER_FT
+    ecef = raw[:, RAW.ECEF_X_FT:RAW.ECEF_Z_FT + 1] * M_PER_FT
     R_ned = np.empty((n, 3, 3))
     tips_w = np.empty((n, 2, 3))
     x_w = np.empty((n, 3))
     gam = np.empty(n)
     for k in range(n):
-        R_ned[k] = R_ned_from_ecef(raw[k, 1], raw[k, 2])
-        R_b_from_ecef = matmul3(R_b_from_ned(raw[k, 10], raw[k, 11], raw[k, 12]), R_ned[k])
+        R_ned[k] = R_ned_from_ecef(raw[k, RAW.LAT_RAD], raw[k, RAW.LON_RAD])
+        R_b_from_ecef = matmul3(R_b_from_ned(raw[k, RAW.PHI_RAD], raw[k, RAW.THETA_RAD], raw[k, RAW.PSI_RAD]), R_ned[k])
         for f in range(2):
             tip = matTvec3(R_b_from_ecef, tips_b[k, f])
             for j in range(3):
                 tips_w[k, f, j] = ecef[k, j] + tip[j]
-        ca, sa = math.cos(raw[k, 16]), math.sin(raw[k, 16])
-        cb, sb = math.cos(raw[k, 17]), math.sin(raw[k, 17])
+        ca, sa = math.cos(raw[k, RAW.ALPHA_RAD]), math.sin(raw[k, RAW.ALPHA_RAD])
+        cb, sb = math.cos(raw[k, RAW.BETA_RAD]), math.sin(raw[k, RAW.BETA_RAD])
         x_w[k] = matTvec3(R_b_from_ecef, np.array([ca * cb, sb, sa * cb]))
-        V = raw[k, 18] * M_PER_FT
-        rho = raw[k, 20] * KG_M3_PER_SLUG_FT3
-        gam[k] = (raw[k, 21] * N_PER_LBF / (rho * V * effective_span_m[k])
+        V = raw[k, RAW.VT_FPS] * M_PER_FT
+        rho = raw[k, RAW.RHO_SLUG_FT3] * KG_M3_PER_SLUG_FT3
+        gam[k] = (raw[k, RAW.LIFT_LBF] * N_PER_LBF / (rho * V * effective_span_m[k])
                   if V > 0.0 and rho > 0.0 else 0.0)
         # history: seed, advance to now, lay a node when due
-        t = raw[k, 0]
+        t = raw[k, RAW.T_S]
         if math.isnan(advanced_t[k]):
             history_seed_straight(pos_w, down_w, t_emit, gamma0, gamma, head, count, last_t,
                                   effective_span_m, k, t, tips_w[k], x_w[k], V, gam[k],
@@ -123,7 +124,7 @@ def path_bridge_step(raw, origin_ecef_m, R_ned0_from_ecef, tips_b, effective_spa
     diag = np.empty(4)
     origin = np.zeros(3)
     for i in range(n):
-        R_bi = R_b_from_ned(raw[i, 10], raw[i, 11], raw[i, 12])
+        R_bi = R_b_from_ned(raw[i, RAW.PHI_RAD], raw[i, RAW.THETA_RAD], raw[i, RAW.PSI_RAD])
         acc = np.zeros(OUT_SIZE)
         for k in range(n):
             if k == i or gam[k] == 0.0:
@@ -131,7 +132,7 @@ def path_bridge_step(raw, origin_ecef_m, R_ned0_from_ecef, tips_b, effective_spa
             sep = ecef[k] - ecef[i]
             if sep[0] * x_w[k, 0] + sep[1] * x_w[k, 1] + sep[2] * x_w[k, 2] <= 0.0:
                 continue   # not behind the generator: its trailing wake induces nothing (as straight mode)
-            nv = gather_vertices(pos_w, t_emit, gamma0, gamma, head, count, k, raw[k, 0], tips_w[k],
+            nv = gather_vertices(pos_w, t_emit, gamma0, gamma, head, count, k, raw[k, RAW.T_S], tips_w[k],
                                  gam[k], R_ned[i], ecef[i], verts, age_buf, g0_buf, g_buf)
             x_fwd = matvec3(R_ned[i], x_w[k])
             evals += path_evaluate(origin, R_bi, segments_b[i], w_alpha[i], w_beta[i], lengths_m[i],
@@ -139,18 +140,18 @@ def path_bridge_step(raw, origin_ecef_m, R_ned0_from_ecef, tips_b, effective_spa
                                    age_buf, g0_buf, g_buf, nv, near_field, x_fwd, merge_ratio,
                                    cull_distance_m, out, diag)
             acc += out
-            for c in range(4):
+            for c in range(N_PAIR):
                 tel_pairs[i, k, c] = diag[c]
-        wind_ned = matTvec3(R_bi, acc[0:3])
+        wind_ned = matTvec3(R_bi, acc[OUT.WIND_BX_MPS:OUT.WIND_BZ_MPS + 1])
         t_row = tel[i]
         for j in range(3):
             gust_ned_fps[i, j] = wind_ned[j] * FT_PER_M
-            rates_eff[i, j] = acc[9 + j]
-            t_row[26 + j] = acc[j]
-            t_row[29 + j] = wind_ned[j]
-            t_row[38 + j] = acc[9 + j]
+            rates_eff[i, j] = acc[OUT.P_RAD_S + j]
+            t_row[AC.WIND_BX_MPS + j] = acc[OUT.WIND_BX_MPS + j]
+            t_row[AC.WIND_N_MPS + j] = wind_ned[j]
+            t_row[AC.P_EFF_RAD_S + j] = acc[OUT.P_RAD_S + j]
         for j in range(6):
-            t_row[32 + j] = acc[3 + j]
+            t_row[AC.DWX_DY_PER_S + j] = acc[OUT.DWX_DY_PER_S + j]
     return evals
 
 
