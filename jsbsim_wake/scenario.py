@@ -44,6 +44,14 @@ class OffsetUnit(str, Enum):
     SPAN = "span"
 
 
+class Reference(str, Enum):
+    """What a trailer's station is measured from (``reference``; see the README, "String-stable chains")."""
+
+    PREDECESSOR = "predecessor"   #: its ``leader`` only (the default; the original law)
+    LEADER = "leader"             #: the formation leader, at the chain's summed offsets
+    BLEND = "blend"               #: both, the gains' ``predecessor_weight`` on the predecessor
+
+
 class Turbulence(str, Enum):
     """JSBSim's own turbulence models (``atmosphere/turb-type``)."""
 
@@ -104,6 +112,8 @@ class AircraftConfig:
     geometry: dict[str, float] = field(default_factory=dict)
     trailer_script: tuple[TrailerPhase, ...] = ()
     leader_script: tuple[LeaderPhase, ...] = ()
+    #: trailers: the station's reference (predecessor, formation leader, or a blend)
+    reference: Reference = Reference.PREDECESSOR
     #: ``"package.module:factory"`` of a Python controller that flies this aircraft
     #: instead of the built-in autopilot (see :mod:`jsbsim_wake.sim.controllers`)
     controller: str | None = None
@@ -188,7 +198,7 @@ _WAKE_PATH = ("sample_interval_s", "history_s", "descent", "decay", "decay_a", "
               "decay_nu1_star", "decay_nu2_star", "decay_t2_star", "merge_ratio", "cull_distance_m",
               "near_field")
 _AIRCRAFT = ("name", "model", "role", "leader", "sysid", "gains", "airspeed_mps", "heading_deg",
-             "altitude_m", "unit", "start", "geometry", "script", "controller")
+             "altitude_m", "unit", "start", "geometry", "script", "controller", "reference")
 _GEOMETRY = ("span_m", "mean_chord_m", "sweep_deg", "dihedral_deg", "x_ac_m", "z_ac_m",
              "body_aft_m", "body_fwd_m", "body_half_height_m", "span_factor")
 _CONTROLLER_REF = re.compile(r"^[A-Za-z_][A-Za-z0-9_]*(\.[A-Za-z_][A-Za-z0-9_]*)*:[A-Za-z_][A-Za-z0-9_]*$")
@@ -311,7 +321,7 @@ def _aircraft(obj: Any, path: str) -> AircraftConfig:
                              f"got {controller!r}")
     script = a.get("script", [])
     if role is Role.LEADER:
-        for key in ("leader", "start", "unit"):
+        for key in ("leader", "start", "unit", "reference"):
             if key in a:
                 raise InputError(f"{v.join(path, key)}: only trailers have a {key}")
         return AircraftConfig(
@@ -332,6 +342,7 @@ def _aircraft(obj: Any, path: str) -> AircraftConfig:
         controller=controller,
         leader=v.string(v.get(a, "leader", path), v.join(path, "leader")),
         unit=v.enum(v.get(a, "unit", path, "span"), v.join(path, "unit"), OffsetUnit),
+        reference=v.enum(v.get(a, "reference", path, "predecessor"), v.join(path, "reference"), Reference),
         start=tuple(v.vector(v.get(a, "start", path), v.join(path, "start"), 3)),  # type: ignore[arg-type]
         trailer_script=_trailer_script(script, v.join(path, "script")))
 

@@ -17,6 +17,7 @@ user gives.  Layout (every number SI, angles in radians)::
     [trailer.vertical]     PID: station error down (m) -> pitch up (rad)
     [trailer.lateral]      PID: station error right (m) -> bank left (rad)
     [trailer.longitudinal] PID: station error behind (m) -> throttle
+    [trailer] predecessor_weight      # optional: share of the predecessor under reference = "blend"
 
 A PID table has ``kp`` (required), ``ki``, ``kd``, ``i_limit`` (bound of the
 integral's contribution, output units), ``out_min``, ``out_max``.  Unknown or
@@ -117,6 +118,13 @@ class TrailerSection:
     vertical: PidGains       #: station error down, m -> pitch up, rad
     lateral: PidGains        #: station error right, m -> bank left, rad
     longitudinal: PidGains   #: station error behind, m -> throttle
+    #: share w of the predecessor-referenced station error under ``reference = "blend"``
+    #: (the rest is referenced to the formation leader), 0 <= w < 1; see kernel.formation_trailer_step
+    predecessor_weight: float = 0.3
+
+    def __post_init__(self) -> None:
+        if not 0.0 <= self.predecessor_weight < 1.0:
+            raise InputError(f"predecessor_weight: must be in [0, 1), got {self.predecessor_weight}")
 
 
 @dataclass(frozen=True)
@@ -150,6 +158,7 @@ class TrailerGains:
     vertical: PidGains
     lateral: PidGains
     longitudinal: PidGains
+    predecessor_weight: float = TrailerSection.predecessor_weight   #: see TrailerSection
 
 
 @dataclass(frozen=True)
@@ -256,7 +265,7 @@ def load_gains(name_or_path: str | Path) -> AircraftGains:
         leader=LeaderGains(f.attitude, f.throttle, f.leader.speed, f.leader.altitude,
                            f.leader.heading),
         trailer=TrailerGains(f.attitude, f.throttle, f.trailer.vertical, f.trailer.lateral,
-                             f.trailer.longitudinal))
+                             f.trailer.longitudinal, f.trailer.predecessor_weight))
 
 
 __all__ = ["AircraftGains", "AttitudeGains", "LeaderGains", "PidGains", "ThrottleLimits",

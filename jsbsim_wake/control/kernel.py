@@ -42,6 +42,14 @@ Vertical: pitch = trim + flight-path feed-forward + PID(e_z, e_z');
 lateral: bank = rotating-frame feed-forward - PID(e_y, e_y');
 longitudinal: throttle = trim + load-factor feed-forward + PID(e_x, e_x').
 
+**String-stable references** (:func:`formation_autopilot_step`,
+:func:`formation_trailer_step`): per trailer (``reference``, columns
+:class:`~.layout.REF`) the station is measured from its leader only
+(PREDECESSOR, the law above, bit for bit), from the formation leader at the
+root of its chain at the chain's summed commanded offsets (LEADER), or from a
+weighted sum of both errors (BLEND, weight w < 1 on the predecessor): errors
+then shrink down the string by ||w T||_inf <= 1 (Swaroop & Hedrick 1996).
+
 **Rotating-frame feed-forward** (:func:`turn_feedforward`): with e_f the
 leader's heading and e_r 90 deg right of it, the station's acceleration is
 
@@ -67,7 +75,9 @@ import math
 import numpy as np
 from numba import njit
 
-from jsbsim_wake.control.layout import CMD, CTL, G, S, TR, LateralMode, PidTerm, RoleCode
+from jsbsim_wake.control.layout import (CMD, CTL, G, REF, S, TR, LateralMode, PidTerm, ReferenceMode,
+                                        RoleCode)
+from jsbsim_wake.physics.geodesy import R_ned_from_ecef
 from jsbsim_wake.sim.telemetry import AC
 
 #: Standard gravity, m/s^2 (the turn kinematics only need it to a few digits).
@@ -285,14 +295,25 @@ def relative_rate_mps(rows: np.ndarray, i: int, leader: int) -> tuple[float, flo
 
     The frame-rotation terms use the trailer's ``REL_X_M``/``REL_Y_M``.
     """
+    return relative_rate_about(rows, i, leader, rows[i, AC.REL_X_M], rows[i, AC.REL_Y_M])
+
+
+@njit(cache=True)
+def relative_rate_about(rows: np.ndarray, i: int, ref: int, x_m: float, y_m: float
+                        ) -> tuple[float, float, float]:
+    """Rate of aircraft ``i``'s position relative to aircraft ``ref``, ``ref``'s heading frame, m/s.
+
+    ``x_m``, ``y_m``: that position (behind, right), m, for the frame-rotation terms.
+    """
+    leader = ref
     psi = rows[leader, AC.PSI_RAD]
     c, s = math.cos(psi), math.sin(psi)
     dvn = rows[i, AC.VN_MPS] - rows[leader, AC.VN_MPS]
     dve = rows[i, AC.VE_MPS] - rows[leader, AC.VE_MPS]
     dvd = rows[i, AC.VD_MPS] - rows[leader, AC.VD_MPS]
     psi_dot = heading_rate(rows, leader)
-    x_dot = -(dvn * c + dve * s) - psi_dot * rows[i, AC.REL_Y_M]
-    y_dot = -dvn * s + dve * c + psi_dot * rows[i, AC.REL_X_M]
+    x_dot = -(dvn * c + dve * s) - psi_dot * y_m
+    y_dot = -dvn * s + dve * c + psi_dot * x_m
     return x_dot, y_dot, dvd
 
 
@@ -300,6 +321,15 @@ def relative_rate_mps(rows: np.ndarray, i: int, leader: int) -> tuple[float, flo
 def turn_feedforward(rows: np.ndarray, i: int, leader: int, state: np.ndarray,
                      commands: np.ndarray, dt_s: float) -> tuple[float, float]:
     """(bank rad, its filtered rate rad/s) the rotating frame asks of trailer ``i``."""
+    return turn_feedforward_about(rows, i, leader, state, commands[i, CMD.X_M], commands[i, CMD.Y_M],
+                                  commands[i, CMD.X_RATE_MPS], commands[i, CMD.Y_RATE_MPS], dt_s)
+
+
+@njit(cache=True)
+def turn_feedforward_about(rows: np.ndarray, i: int, leader: int, state: np.ndarray, x: float, y: float,
+                           x_dot: float, y_dot: float, dt_s: float) -> tuple[float, float]:
+    """:func:`turn_feedforward` for a station (x, y) m behind/right of aircraft ``leader``
+    in its heading frame, moving at (x_dot, y_dot) m/s."""
     lvn = rows[leader, AC.VN_MPS]
     lve = rows[leader, AC.VE_MPS]
     first = _first_sample(state, i, S.ACCEL_INIT)   # one filter of (vN, vE)
@@ -318,8 +348,6 @@ def turn_feedforward(rows: np.ndarray, i: int, leader: int, state: np.ndarray,
     psi_ddot = _lag_update(state, i, _first_sample(state, i, S.HEADING_ACCEL_INIT),
                            S.HEADING_ACCEL_PREV_RAD_S, S.HEADING_ACCEL_RAD_S2, psi_dot, dt_s)
 
-    x, y = commands[i, CMD.X_M], commands[i, CMD.Y_M]
-    x_dot, y_dot = commands[i, CMD.X_RATE_MPS], commands[i, CMD.Y_RATE_MPS]
     a_fwd = -psi_ddot * y - 2.0 * psi_dot * y_dot + psi_dot**2 * x
     a_right = -psi_ddot * x - 2.0 * psi_dot * x_dot - psi_dot**2 * y
     psi = rows[leader, AC.PSI_RAD]
@@ -340,24 +368,20 @@ def turn_feedforward(rows: np.ndarray, i: int, leader: int, state: np.ndarray,
 
 
 @njit(cache=True)
-def trailer_step(rows: np.ndarray, i: int, leader: int, gains: np.ndarray, trim: np.ndarray,
-                 state: np.ndarray, commands: np.ndarray, dt_s: float,
-                 controls_out: np.ndarray) -> None:
-    """Controls of trailer ``i`` holding ``commands[i]`` (CMD's trailer columns) behind ``leader``."""
-    x_dot, y_dot, z_dot = relative_rate_mps(rows, i, leader)
-    ex = rows[i, AC.REL_X_M] - commands[i, CMD.X_M]
-    ey = rows[i, AC.REL_Y_M] - commands[i, CMD.Y_M]
-    ez = rows[i, AC.REL_Z_M] - commands[i, CMD.Z_M]
-    ex_dot = x_dot - commands[i, CMD.X_RATE_MPS]
-    ey_dot = y_dot - commands[i, CMD.Y_RATE_MPS]
-    ez_dot = z_dot - commands[i, CMD.Z_RATE_MPS]
+def station_controls(rows: np.ndarray, i: int, gains: np.ndarray, trim: np.ndarray, state: np.ndarray,
+                     ex: float, ey: float, ez: float, ex_dot: float, ey_dot: float, ez_dot: float,
+                     sink_mps: float, bank_ff: float, bank_ff_rate: float, dt_s: float,
+                     controls_out: np.ndarray) -> None:
+    """Controls of trailer ``i`` from its station error and the feed-forwards.
 
+    ``ex, ey, ez``: position minus station (behind, right, down), m, and their
+    rates, m/s; ``sink_mps``: the station's descent rate (flight-path
+    feed-forward); ``bank_ff``, ``bank_ff_rate``: :func:`turn_feedforward_about`.
+    """
     v = _max(rows[i, AC.VTAS_MPS], 1.0)
-    sink_mps = rows[leader, AC.VD_MPS] + commands[i, CMD.Z_RATE_MPS]
     gamma_ff = -math.asin(clip(sink_mps / v, -0.5, 0.5))
     theta_cmd = (trim[i, TR.THETA_RAD] + gamma_ff
                  + pid_update(gains, state, i, G.VERTICAL_KP, S.VERTICAL_I, ez, ez_dot, dt_s))
-    bank_ff, bank_ff_rate = turn_feedforward(rows, i, leader, state, commands, dt_s)
     phi_cmd = bank_ff - pid_update(gains, state, i, G.LATERAL_KP, S.LATERAL_I, ey, ey_dot, dt_s)
     aileron, elevator, rudder = attitude_loops(rows, i, gains, trim, state, phi_cmd,
                                                theta_cmd, dt_s, bank_ff_rate)
@@ -370,6 +394,135 @@ def trailer_step(rows: np.ndarray, i: int, leader: int, gains: np.ndarray, trim:
     controls_out[i, CTL.ELEVATOR] = elevator
     controls_out[i, CTL.RUDDER] = rudder
     controls_out[i, CTL.THROTTLE] = clip(throttle, gains[i, G.THROTTLE_MIN], gains[i, G.THROTTLE_MAX])
+
+
+@njit(cache=True)
+def trailer_step(rows: np.ndarray, i: int, leader: int, gains: np.ndarray, trim: np.ndarray,
+                 state: np.ndarray, commands: np.ndarray, dt_s: float,
+                 controls_out: np.ndarray) -> None:
+    """Controls of trailer ``i`` holding ``commands[i]`` (CMD's trailer columns) behind ``leader``."""
+    x_dot, y_dot, z_dot = relative_rate_mps(rows, i, leader)
+    ex = rows[i, AC.REL_X_M] - commands[i, CMD.X_M]
+    ey = rows[i, AC.REL_Y_M] - commands[i, CMD.Y_M]
+    ez = rows[i, AC.REL_Z_M] - commands[i, CMD.Z_M]
+    ex_dot = x_dot - commands[i, CMD.X_RATE_MPS]
+    ey_dot = y_dot - commands[i, CMD.Y_RATE_MPS]
+    ez_dot = z_dot - commands[i, CMD.Z_RATE_MPS]
+    # the feed-forward's filters and the PIDs keep separate state: the order is free
+    sink_mps = rows[leader, AC.VD_MPS] + commands[i, CMD.Z_RATE_MPS]
+    bank_ff, bank_ff_rate = turn_feedforward(rows, i, leader, state, commands, dt_s)
+    station_controls(rows, i, gains, trim, state, ex, ey, ez, ex_dot, ey_dot, ez_dot, sink_mps,
+                     bank_ff, bank_ff_rate, dt_s, controls_out)
+
+
+# ------------------------------------------------- string-stable references
+
+@njit(cache=True)
+def chain_station(i: int, leader_index: np.ndarray, role_code: np.ndarray, commands: np.ndarray
+                  ) -> tuple[float, float, float, float, float, float]:
+    """Station of trailer ``i`` relative to the root of its chain of leaders, and its rate.
+
+    The sum of the commanded offsets (CMD.X_M .. Z_RATE_MPS) of ``i``, its
+    leader, its leader's leader ... up to the formation leader: the rigid
+    formation the script describes, taken in the root's heading frame (x
+    behind, y right, z down), m and m/s.
+    """
+    x = y = z = x_dot = y_dot = z_dot = 0.0
+    j = i
+    for _ in range(role_code.shape[0]):     # chains are checked acyclic; bounded anyway
+        if role_code[j] != RoleCode.TRAILER:
+            break
+        x += commands[j, CMD.X_M]
+        y += commands[j, CMD.Y_M]
+        z += commands[j, CMD.Z_M]
+        x_dot += commands[j, CMD.X_RATE_MPS]
+        y_dot += commands[j, CMD.Y_RATE_MPS]
+        z_dot += commands[j, CMD.Z_RATE_MPS]
+        j = leader_index[j]
+    return x, y, z, x_dot, y_dot, z_dot
+
+
+@njit(cache=True)
+def relative_position_about(rows: np.ndarray, i: int, ref: int, R_vl_from_ecef: np.ndarray
+                            ) -> tuple[float, float, float]:
+    """Position of aircraft ``i`` relative to aircraft ``ref``, ``ref``'s heading frame, m.
+
+    As the bridge's ``REL_*``: the difference is rotated into ``ref``'s local
+    NED (its ``LAT_RAD``/``LON_RAD``), exact on the ellipsoid.  The rows'
+    ``N_M, E_M, D_M`` are in the run's VL frame, ``R_vl_from_ecef`` (3, 3) its
+    rotation from ECEF; their difference is a plain ECEF difference rotated.
+    """
+    dn = rows[i, AC.N_M] - rows[ref, AC.N_M]
+    de = rows[i, AC.E_M] - rows[ref, AC.E_M]
+    dd = rows[i, AC.D_M] - rows[ref, AC.D_M]
+    R = R_ned_from_ecef(rows[ref, AC.LAT_RAD], rows[ref, AC.LON_RAD])
+    d = np.empty(3)
+    for r in range(3):
+        acc = 0.0
+        for c in range(3):
+            # (R_ref R_vl^T) d_vl: ECEF from VL is the transpose
+            m = R[r, 0] * R_vl_from_ecef[c, 0] + R[r, 1] * R_vl_from_ecef[c, 1] + R[r, 2] * R_vl_from_ecef[c, 2]
+            acc += m * (dn if c == 0 else de if c == 1 else dd)
+        d[r] = acc
+    cps, sps = math.cos(rows[ref, AC.PSI_RAD]), math.sin(rows[ref, AC.PSI_RAD])
+    return -(cps * d[0] + sps * d[1]), -sps * d[0] + cps * d[1], d[2]
+
+
+@njit(cache=True)
+def formation_trailer_step(rows: np.ndarray, i: int, leader: int, root: int, weight: float,
+                           R_vl_from_ecef: np.ndarray, leader_index: np.ndarray, role_code: np.ndarray,
+                           gains: np.ndarray, trim: np.ndarray, state: np.ndarray, commands: np.ndarray,
+                           dt_s: float, controls_out: np.ndarray) -> None:
+    """Trailer ``i`` with leader-and-predecessor information (``REF`` modes LEADER and BLEND).
+
+    The station error is a weighted sum of two errors::
+
+        e = w (p_i - p_pred - d_i) + (1 - w) (p_i - p_root - D_i)
+
+    the first in the predecessor's heading frame (``REL_*``, ``commands[i]``),
+    the second in the formation leader's: ``D_i`` is the chain's summed
+    commanded offset (:func:`chain_station`), ``p_i - p_root`` is
+    :func:`relative_position_about`.  Rates alike.  The feed-forwards (flight
+    path and rotating frame, :func:`turn_feedforward_about`) are taken about
+    the root's station ``D_i``: they carry the formation leader's manoeuvre
+    to every aircraft at once instead of relaying each predecessor's own
+    corrections down the string.
+
+    Why this is string stable (constant-spacing control with leader
+    information: Swaroop, Hedrick, Chien & Ioannou, "A comparison of spacing
+    and headway control laws for automatically controlled vehicles", Vehicle
+    System Dynamics 23 (1994) 597-625; Rajamani, *Vehicle Dynamics and
+    Control*, 2nd ed. 2012, Sec. 7.6): with the root unperturbed, a deviation
+    delta_{k-1} of the predecessor from its formation station moves the
+    follower's reference by w delta_{k-1}, so per axis
+
+        delta_k(s) = w T(s) delta_{k-1}(s),
+
+    T the closed station-keeping loop (reference to position).  Swaroop &
+    Hedrick's condition (String stability of interconnected systems, IEEE
+    TAC 41 (1996) 349-357) for errors not to grow down the string is
+    ||w T||_inf <= 1.  Pure predecessor following (w = 1, feed-forward from
+    the predecessor) has ||T||_inf > 1 here; w = 0 is pure virtual-leader
+    following, string stable trivially, but deaf to the predecessor's actual
+    position (the one that makes the wake).  The weight is a gain
+    (``[trailer] predecessor_weight``); its choice is in the README.
+    """
+    sx, sy, sz, sx_dot, sy_dot, sz_dot = chain_station(i, leader_index, role_code, commands)
+    rx, ry, rz = relative_position_about(rows, i, root, R_vl_from_ecef)
+    rx_dot, ry_dot, rz_dot = relative_rate_about(rows, i, root, rx, ry)
+    px_dot, py_dot, pz_dot = relative_rate_mps(rows, i, leader)
+    w = weight
+    u = 1.0 - weight
+    ex = w * (rows[i, AC.REL_X_M] - commands[i, CMD.X_M]) + u * (rx - sx)
+    ey = w * (rows[i, AC.REL_Y_M] - commands[i, CMD.Y_M]) + u * (ry - sy)
+    ez = w * (rows[i, AC.REL_Z_M] - commands[i, CMD.Z_M]) + u * (rz - sz)
+    ex_dot = w * (px_dot - commands[i, CMD.X_RATE_MPS]) + u * (rx_dot - sx_dot)
+    ey_dot = w * (py_dot - commands[i, CMD.Y_RATE_MPS]) + u * (ry_dot - sy_dot)
+    ez_dot = w * (pz_dot - commands[i, CMD.Z_RATE_MPS]) + u * (rz_dot - sz_dot)
+    sink_mps = rows[root, AC.VD_MPS] + sz_dot
+    bank_ff, bank_ff_rate = turn_feedforward_about(rows, i, root, state, sx, sy, sx_dot, sy_dot, dt_s)
+    station_controls(rows, i, gains, trim, state, ex, ey, ez, ex_dot, ey_dot, ez_dot, sink_mps,
+                     bank_ff, bank_ff_rate, dt_s, controls_out)
 
 
 # --------------------------------------------------------------- every one
@@ -396,6 +549,34 @@ def autopilot_step(rows: np.ndarray, leader_index: np.ndarray, role_code: np.nda
 
 
 @njit(cache=True)
+def formation_autopilot_step(rows: np.ndarray, leader_index: np.ndarray, role_code: np.ndarray,
+                             reference: np.ndarray, R_vl_from_ecef: np.ndarray, gains: np.ndarray,
+                             trim: np.ndarray, state: np.ndarray, commands: np.ndarray, dt_s: float,
+                             controls_out: np.ndarray) -> None:
+    """:func:`autopilot_step` with each trailer's station reference chosen by ``reference``.
+
+    ``reference`` (n, len(REF)): per trailer a :class:`ReferenceMode`, the
+    root of its chain and the predecessor weight (:func:`~.pack.pack_reference`);
+    ``R_vl_from_ecef`` (3, 3): the run's VL frame (for the position relative
+    to the root).  PREDECESSOR trailers fly :func:`trailer_step` exactly;
+    LEADER and BLEND ones :func:`formation_trailer_step`.
+    """
+    for i in range(rows.shape[0]):
+        if role_code[i] == RoleCode.LEADER:
+            leader_step(rows, i, gains, trim, state, commands, dt_s, controls_out)
+        elif role_code[i] == RoleCode.TRAILER:
+            mode = int(reference[i, REF.MODE])
+            if mode == ReferenceMode.PREDECESSOR:
+                trailer_step(rows, i, leader_index[i], gains, trim, state, commands, dt_s,
+                             controls_out)
+            else:
+                weight = 0.0 if mode == ReferenceMode.LEADER else reference[i, REF.PREDECESSOR_WEIGHT]
+                formation_trailer_step(rows, i, leader_index[i], int(reference[i, REF.ROOT]), weight,
+                                       R_vl_from_ecef, leader_index, role_code, gains, trim, state,
+                                       commands, dt_s, controls_out)
+
+
+@njit(cache=True)
 def reset_aircraft(state: np.ndarray, i: int) -> None:
     """Clear aircraft ``i``'s integrators, filters and mode memory (a new run)."""
     for col in range(state.shape[1]):
@@ -411,6 +592,8 @@ def reset_state(state: np.ndarray) -> None:
         reset_aircraft(state, i)
 
 
-__all__ = ["FILTER_TAU_S", "G_MPS2", "attitude_loops", "autopilot_step", "clip", "heading_rate",
-           "leader_step", "load_factor_excess", "pid_update", "relative_rate_mps",
-           "reset_aircraft", "reset_state", "trailer_step", "turn_feedforward", "wrap_pi"]
+__all__ = ["FILTER_TAU_S", "G_MPS2", "attitude_loops", "autopilot_step", "chain_station", "clip",
+           "formation_autopilot_step", "formation_trailer_step", "heading_rate", "leader_step",
+           "load_factor_excess", "pid_update", "relative_position_about", "relative_rate_about",
+           "relative_rate_mps", "reset_aircraft", "reset_state", "station_controls", "trailer_step",
+           "turn_feedforward", "turn_feedforward_about", "wrap_pi"]

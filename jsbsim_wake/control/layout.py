@@ -11,6 +11,7 @@ treats IntEnum members as compile-time constants).
 ``controls``  (n, len(CTL))  float64: the normalised commands out
 ``role_code`` (n,)           int64:   :class:`RoleCode` per aircraft
 ``leader_index`` (n,)        int64:   each aircraft's leader (-1 for a leader)
+``reference`` (n, len(REF))  float64: each trailer's station reference, :func:`~.pack.pack_reference`
 
 A PID loop's six terms are consecutive columns in :class:`PidTerm` order,
 starting at the loop's ``*_KP`` member; the kernels address them as
@@ -36,6 +37,23 @@ class LateralMode(IntEnum):
     HEADING = 0     #: hold ``CMD.HEADING_RAD``
     TURN_RATE = 1   #: turn at ``CMD.TURN_RATE_RAD_S``
     BANK = 2        #: hold ``CMD.BANK_RAD``
+
+
+class ReferenceMode(IntEnum):
+    """What a trailer's station is measured from (``REF.MODE``; see :mod:`~.kernel`)."""
+
+    PREDECESSOR = 0   #: its own leader only (the original law, bit for bit)
+    LEADER = 1        #: the formation leader (root of its chain), at the chain's summed offsets
+    BLEND = 2         #: both: weight ``REF.PREDECESSOR_WEIGHT`` on the predecessor, the rest on the root
+
+
+class REF(IntEnum):
+    """Columns of ``reference`` (float64 rows; the mode and index stored as exact floats,
+    like ``CMD.LATERAL_MODE``)."""
+
+    MODE = 0                #: a ReferenceMode
+    ROOT = 1                #: index of the formation leader at the root of the chain of leaders
+    PREDECESSOR_WEIGHT = 2  #: w in [0, 1): share of the predecessor-referenced error (BLEND)
 
 
 class PidTerm(IntEnum):
@@ -190,7 +208,7 @@ class CTL(IntEnum):
 
 
 def _check_layout() -> None:
-    for enum in (G, TR, S, CMD, CTL):
+    for enum in (G, TR, S, CMD, CTL, REF):
         if [int(m) for m in enum] != list(range(len(enum))):
             raise AssertionError(f"{enum.__name__}: columns must be 0..n-1 in order")
     for loop, kp in PID_LOOPS.items():
@@ -201,4 +219,5 @@ def _check_layout() -> None:
 
 _check_layout()
 
-__all__ = ["CMD", "CTL", "G", "PID_LOOPS", "LateralMode", "PidTerm", "RoleCode", "S", "TR"]
+__all__ = ["CMD", "CTL", "G", "PID_LOOPS", "REF", "LateralMode", "PidTerm", "ReferenceMode", "RoleCode",
+           "S", "TR"]

@@ -14,8 +14,9 @@ from dataclasses import dataclass
 import numpy as np
 
 from jsbsim_wake.control.gains import LeaderGains, PidGains, TrailerGains
-from jsbsim_wake.control.kernel import autopilot_step, reset_state
-from jsbsim_wake.control.layout import CMD, CTL, G, PID_LOOPS, S, TR, LateralMode, PidTerm, RoleCode
+from jsbsim_wake.control.kernel import formation_autopilot_step, reset_state
+from jsbsim_wake.control.layout import (CMD, CTL, G, PID_LOOPS, REF, S, TR, LateralMode, PidTerm,
+                                        ReferenceMode, RoleCode)
 from jsbsim_wake.control.signals import LeaderCommand, TrimPoint
 from jsbsim_wake.errors import InputError
 
@@ -113,6 +114,35 @@ def pack_trim(trims: Sequence[TrimPoint]) -> np.ndarray:
     return out
 
 
+def root_of(i: int, leader_index: Sequence[int]) -> int:
+    """The formation leader at the root of aircraft ``i``'s chain of leaders (``i`` for a leader)."""
+    seen = {i}
+    while leader_index[i] >= 0:
+        i = int(leader_index[i])
+        if i in seen:
+            raise InputError(f"leader_index: the chain of leaders of aircraft {min(seen)} is a loop")
+        seen.add(i)
+    return i
+
+
+def pack_reference(modes: Sequence[ReferenceMode], leader_index: Sequence[int],
+                   gains: Sequence[LeaderGains | TrailerGains]) -> np.ndarray:
+    """Each trailer's station reference, shape (n, len(REF)).
+
+    ``modes[i]`` is the scenario's choice (leaders: ignored); the root is found
+    from ``leader_index``; the predecessor weight is the trailer gains'
+    ``predecessor_weight``.  Leaders' rows are PREDECESSOR, root itself, weight NaN.
+    """
+    n = len(modes)
+    out = np.empty((n, len(REF)))
+    for i, (mode, g) in enumerate(zip(modes, gains)):
+        trailer = isinstance(g, TrailerGains)
+        out[i, REF.MODE] = ReferenceMode(mode) if trailer else ReferenceMode.PREDECESSOR
+        out[i, REF.ROOT] = root_of(i, leader_index)
+        out[i, REF.PREDECESSOR_WEIGHT] = g.predecessor_weight if trailer else math.nan
+    return out
+
+
 def new_state(n_aircraft: int) -> np.ndarray:
     """Controller state of ``n_aircraft`` autopilots, as after a reset, (n, len(S))."""
     state = np.empty((n_aircraft, len(S)))
@@ -155,11 +185,19 @@ class Autopilots:
     state: np.ndarray          #: (n, len(S)), updated by each step
     commands: np.ndarray       #: (n, len(CMD)), to be filled (e.g. by the script tables)
     controls: np.ndarray       #: (n, len(CTL)), written by each step
+    reference: np.ndarray      #: (n, len(REF)), each trailer's station reference
+    R_vl_from_ecef: np.ndarray  #: (3, 3), the run's VL frame (positions relative to a chain's root)
 
     @classmethod
     def build(cls, gains: Sequence[LeaderGains | TrailerGains], trims: Sequence[TrimPoint],
-              leader_index: Sequence[int]) -> Autopilots:
-        """Packed from each aircraft's role gains, trim point and leader (-1: none)."""
+              leader_index: Sequence[int], references: Sequence[ReferenceMode] | None = None,
+              R_vl_from_ecef: np.ndarray | None = None) -> Autopilots:
+        """Packed from each aircraft's role gains, trim point and leader (-1: none).
+
+        ``references``: each trailer's :class:`ReferenceMode` (default all
+        PREDECESSOR); any other needs ``R_vl_from_ecef``, the rotation of the
+        frame the telemetry's ``N_M .. D_M`` are in.
+        """
         n = len(gains)
         if len(leader_index) != n:
             raise InputError(f"Autopilots: {len(leader_index)} leader indices for {n} aircraft")
@@ -167,14 +205,27 @@ class Autopilots:
         for i, (role, k) in enumerate(zip(roles, leader_index)):
             if role == RoleCode.TRAILER and not (0 <= k < n and k != i):
                 raise InputError(f"Autopilots: trailer {i} has no valid leader (index {k})")
+        if references is None:
+            references = [ReferenceMode.PREDECESSOR] * n
+        if len(references) != n:
+            raise InputError(f"Autopilots: {len(references)} references for {n} aircraft")
+        reference = pack_reference(references, leader_index, gains)
+        needs_frame = any(r != ReferenceMode.PREDECESSOR for r, role in zip(reference[:, REF.MODE], roles)
+                          if role == RoleCode.TRAILER)
+        if R_vl_from_ecef is None:
+            if needs_frame:
+                raise InputError("Autopilots: a leader or blend reference needs R_vl_from_ecef")
+            R_vl_from_ecef = np.full((3, 3), np.nan)
         return cls(role_code=roles, leader_index=np.asarray(leader_index, dtype=np.int64),
                    gains=pack_gains(gains, trims), trim=pack_trim(trims), state=new_state(n),
-                   commands=new_commands(n), controls=np.zeros((n, len(CTL))))
+                   commands=new_commands(n), controls=np.zeros((n, len(CTL))), reference=reference,
+                   R_vl_from_ecef=np.ascontiguousarray(R_vl_from_ecef, dtype=np.float64))
 
     def step(self, rows: np.ndarray, dt_s: float) -> np.ndarray:
         """One step of every autopilot on telemetry ``rows``; returns ``controls`` (n, len(CTL))."""
-        autopilot_step(rows, self.leader_index, self.role_code, self.gains, self.trim, self.state,
-                       self.commands, dt_s, self.controls)
+        formation_autopilot_step(rows, self.leader_index, self.role_code, self.reference,
+                                 self.R_vl_from_ecef, self.gains, self.trim, self.state,
+                                 self.commands, dt_s, self.controls)
         return self.controls
 
     def reset(self) -> None:
@@ -183,4 +234,4 @@ class Autopilots:
 
 
 __all__ = ["Autopilots", "narrowed", "new_commands", "new_state", "pack_gains", "pack_leader_command",
-           "pack_roles", "pack_trim", "role_of"]
+           "pack_reference", "pack_roles", "pack_trim", "role_of", "root_of"]

@@ -12,7 +12,9 @@ from __future__ import annotations
 import numpy as np
 
 from jsbsim_wake.control.kernel import relative_rate_mps
+from jsbsim_wake.control.layout import ReferenceMode
 from jsbsim_wake.control.pack import Autopilots
+from jsbsim_wake.physics.geodesy import R_ned_from_ecef
 from jsbsim_wake.scenario import Role, Scenario
 from jsbsim_wake.sim.script import ScriptTables
 from jsbsim_wake.sim.telemetry import Telemetry
@@ -27,8 +29,11 @@ class BuiltinAutopilots:
         self.tables = tables
         role_gains = [gains[a.name].leader if a.role is Role.LEADER else gains[a.name].trailer
                       for a in scenario.aircraft]
+        references = [ReferenceMode[a.reference.name] for a in scenario.aircraft]
+        # the telemetry's N, E, D are in the run's VL frame: NED at the origin
+        R_vl = R_ned_from_ecef(telemetry.origin_lat_rad, telemetry.origin_lon_rad)
         self.bundle = Autopilots.build(role_gains, [trims[a.name] for a in scenario.aircraft],
-                                       [int(k) for k in leader_index])
+                                       [int(k) for k in leader_index], references, R_vl)
         n = len(scenario.aircraft)
         #: each aircraft's script phase at the sensed step, and at the one before (-1 at the start)
         self.phases = np.full(n, -1, dtype=np.int64)
@@ -42,8 +47,8 @@ class BuiltinAutopilots:
     def control_args(self) -> tuple:
         """:func:`~jsbsim_wake.sim.step_kernel.control_step`'s arguments from ``role_code`` to ``controls``."""
         b = self.bundle
-        return (*self.tables.kernel_args(), b.leader_index, b.gains, b.trim, b.state, b.commands,
-                self.phases, self.prev_phases, b.controls)
+        return (*self.tables.kernel_args(), b.leader_index, b.reference, b.R_vl_from_ecef, b.gains, b.trim,
+                b.state, b.commands, self.phases, self.prev_phases, b.controls)
 
     def relative_rate_mps(self, i: int, leader: int) -> np.ndarray:
         """Rate of aircraft i's position relative to its leader, leader heading frame, m/s."""

@@ -17,7 +17,7 @@ from __future__ import annotations
 
 from numba import njit
 
-from jsbsim_wake.control.kernel import autopilot_step
+from jsbsim_wake.control.kernel import formation_autopilot_step
 from jsbsim_wake.control.layout import CMD, RoleCode
 from jsbsim_wake.sim.bridge import bridge_step
 from jsbsim_wake.sim.io_layout import pack_controls, pack_wake, raw_from_reads
@@ -27,16 +27,18 @@ from jsbsim_wake.sim.telemetry import AC
 
 @njit(cache=True)
 def control_step(t_s, dt_s, rows, role_code, start_m, moves, n_moves, phase_starts_s, n_phases,
-                 leader_starts_s, leader_commands, leader_phase_of, n_leader, leader_index, gains, trim,
-                 ap_state, commands, phases, prev_phases, controls, write_map, writes, gust_ned_fps,
-                 rates_eff):
+                 leader_starts_s, leader_commands, leader_phase_of, n_leader, leader_index, reference,
+                 R_vl_from_ecef, gains, trim, ap_state, commands, phases, prev_phases, controls, write_map,
+                 writes, gust_ned_fps, rates_eff):
     """Script commands at ``t_s`` (s), every built-in autopilot, and the flat writes.
 
     ``rows``: telemetry (n, len(AC)); the commanded station (``AC.CMD_*``)
     and the phase (``AC.PHASE``, -1 for leaders) are written into it.  The
     script tables are :meth:`ScriptTables.kernel_args
     <jsbsim_wake.sim.script.ScriptTables.kernel_args>`; ``leader_index`` ..
-    ``controls`` the :class:`~jsbsim_wake.control.pack.Autopilots` arrays;
+    ``controls`` the :class:`~jsbsim_wake.control.pack.Autopilots` arrays
+    (``reference``, ``R_vl_from_ecef``: the trailers' station references, see
+    :func:`~jsbsim_wake.control.kernel.formation_autopilot_step`);
     ``phases``/``prev_phases`` (n,) int64.  ``writes`` receives the controls
     and the wake (``gust_ned_fps``, ``rates_eff``).  Returns whether a phase
     changed.
@@ -54,7 +56,8 @@ def control_step(t_s, dt_s, rows, role_code, start_m, moves, n_moves, phase_star
             rows[i, AC.PHASE] = -1.0
         if phases[i] != prev_phases[i]:
             changed = True
-    autopilot_step(rows, leader_index, role_code, gains, trim, ap_state, commands, dt_s, controls)
+    formation_autopilot_step(rows, leader_index, role_code, reference, R_vl_from_ecef, gains, trim, ap_state,
+                             commands, dt_s, controls)
     pack_controls(controls, write_map, writes)
     pack_wake(gust_ned_fps, rates_eff, write_map, writes)
     return changed
@@ -65,14 +68,15 @@ def sense_straight(reads, read_map, raw, origin_ecef_m, R_ned0_from_ecef, tips_b
                    segments_b, w_alpha, w_beta, lengths_m, rate_terms, model_code, core_coefficient,
                    viscosity_m2_s, wake_on, filament_length_m, gust_ned_fps, rates_eff, tel, tel_pairs,
                    tel_fil, t_s, dt_s, role_code, start_m, moves, n_moves, phase_starts_s, n_phases,
-                   leader_starts_s, leader_commands, leader_phase_of, n_leader, leader_index, gains,
-                   trim, ap_state, commands, phases, prev_phases, controls, write_map, writes):
+                   leader_starts_s, leader_commands, leader_phase_of, n_leader, leader_index, reference,
+                   R_vl_from_ecef, gains, trim, ap_state, commands, phases, prev_phases, controls, write_map,
+                   writes):
     """The whole sensed half of a straight-mode step (see the module docstring)."""
     raw_from_reads(reads, read_map, raw)
     bridge_step(raw, origin_ecef_m, R_ned0_from_ecef, tips_b, effective_span_m, segments_b, w_alpha,
                 w_beta, lengths_m, rate_terms, model_code, core_coefficient, viscosity_m2_s, wake_on,
                 filament_length_m, leader_index, gust_ned_fps, rates_eff, tel, tel_pairs, tel_fil)
     return control_step(t_s, dt_s, tel, role_code, start_m, moves, n_moves, phase_starts_s, n_phases,
-                        leader_starts_s, leader_commands, leader_phase_of, n_leader, leader_index, gains,
-                        trim, ap_state, commands, phases, prev_phases, controls, write_map, writes,
-                        gust_ned_fps, rates_eff)
+                        leader_starts_s, leader_commands, leader_phase_of, n_leader, leader_index,
+                        reference, R_vl_from_ecef, gains, trim, ap_state, commands, phases, prev_phases,
+                        controls, write_map, writes, gust_ned_fps, rates_eff)
