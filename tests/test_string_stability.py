@@ -1,0 +1,119 @@
+"""String stability of predecessor-following chains (issue 15), real JSBSim, wake off unless stated.
+
+Known answers: with the original law (reference = "predecessor") an eight-ship
+chain amplifies its own numerical noise by ~7-10x per link and diverges in
+still air; with leader-and-predecessor information (reference = "blend") a
+0.3 m side-step of wing1 must not grow down the string, and the measured
+transfer of a predecessor's formation error to its follower must have a gain
+<= 1 (Swaroop & Hedrick 1996).
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+
+from jsbsim_wake.bench.string_chain import chain, disturbance_transfer, fly
+from jsbsim_wake.control.gains import load_gains
+from jsbsim_wake.errors import InputError
+from jsbsim_wake.scenario import Reference, load_scenario, parse_scenario
+from jsbsim_wake.sim.loop import StepLoop
+from jsbsim_wake.sim.run_summary import RunOptions
+from jsbsim_wake.sim.telemetry import AC
+
+PAPER_UAV_SPAN_M = 0.8796   # aircraft/paper_uav metrics (the loop's spans_m)
+
+
+def test_the_original_law_is_string_unstable() -> None:
+    run = fly(chain(8, Reference.PREDECESSOR, duration_s=30.0))
+    assert not run.ok and run.reason.startswith("diverged"), run.reason
+    assert run.sim_time_s < 30.0
+    rms = run.rms(5.0, 10.0)
+    assert rms[7] > 20.0 * rms[2]       # wing7 vs wing2 (the leader's row is NaN)
+
+
+def test_blend_chain_side_step_does_not_grow_down_the_string() -> None:
+    run = fly(chain(8, Reference.BLEND, duration_s=60.0, step_m=0.3, span_m=PAPER_UAV_SPAN_M))
+    assert run.ok, run.reason
+    assert run.sim_time_s == pytest.approx(60.0, abs=0.02)
+    peak = run.peak()
+    print("peak spacing error per wing, m:", np.round(peak[1:], 4))
+    assert peak[7] <= 1.5 * peak[2]
+    # the side-step itself: wing1 followed it (its peak error is the ramp's lag, not 0.3 m)
+    assert 0.02 < peak[1] < 0.3
+    # and every wing settled: 1 cm RMS over the last 20 s
+    assert np.all(run.rms(40.0)[1:] < 0.01)
+
+
+@pytest.mark.parametrize("axis, amplitude", [(1, 0.05), (2, 0.02)], ids=["lateral", "vertical"])
+def test_blend_error_transfer_gain_is_at_most_one(axis: int, amplitude: float) -> None:
+    tr = disturbance_transfer(Reference.BLEND, axis, amplitude=amplitude, f1_hz=4.0, chirp_s=60.0)
+    # bands where the chirp drives a linear response; elsewhere the ratio is noise over noise
+    good = tr.coherence >= 0.5
+    assert good.sum() >= 8
+    assert tr.f_hz[good].min() < 0.2 and tr.f_hz[good].max() > 1.0
+    print("f Hz", np.round(tr.f_hz[good], 2), "\n|H|", np.round(tr.gain[good], 3))
+    assert np.all(tr.gain[good] <= 1.0)
+
+
+@pytest.mark.xfail(strict=True, reason="issue 15 open: in the wake at 0.85 b an 8-ship chain still "
+                   "diverges (blend ~60 s, leader ~55 s): the wake itself couples each wing to the "
+                   "actual position of the one ahead")
+def test_blend_chain_in_the_wake_holds_120_s() -> None:
+    run = fly(chain(8, Reference.BLEND, duration_s=120.0, spacing_span=(2.0, 0.85)), wake=True)
+    assert run.ok, run.reason
+
+
+def test_v_formation_is_symmetric_and_the_inner_wings_benefit() -> None:
+    sc = load_scenario("v-formation")
+    assert len(sc.aircraft) == 9
+    assert all(a.reference is Reference.BLEND for a in sc.aircraft[1:])
+    loop = StepLoop(sc, RunOptions(duration_s=40.0))
+    tel = loop.sim.telemetry
+    thrust = []
+    assert loop.start()
+    while not loop.done:
+        if loop.t_s >= 30.0:
+            thrust.append(tel.aircraft[:, AC.THRUST_N].copy())
+        loop.act()
+    s = loop.finish()
+    assert s.ok, s.reason
+    mean = np.mean(thrust, axis=0)
+    change = {n: 100.0 * (mean[i] / loop.solo_reference[n]["thrust_n"] - 1.0) for i, n in enumerate(tel.names)}
+    print({k: round(v, 1) for k, v in change.items()})
+    for k in range(1, 5):
+        assert change[f"right{k}"] == pytest.approx(change[f"left{k}"], abs=1.0)
+    for k in (1, 2):
+        assert change[f"right{k}"] < -8.0
+
+
+def _doc(**wing):
+    return {"name": "x", "duration_s": 1.0, "origin": {"lat_deg": 0.0, "lon_deg": 0.0, "alt_m": 100.0},
+            "coupling": {"vortex": "modified_hvm", "weighting": "scaled_1", "rate_terms": 1},
+            "aircraft": [{"name": "a", "model": "paper_uav", "role": "leader", "airspeed_mps": 20.0},
+                         {"name": "b", "model": "paper_uav", "role": "trailer", "leader": "a",
+                          "start": [2, 1, 0], **wing}]}
+
+
+def test_reference_key_is_validated() -> None:
+    assert parse_scenario(_doc(), name="x").aircraft[1].reference is Reference.PREDECESSOR
+    assert parse_scenario(_doc(reference="blend"), name="x").aircraft[1].reference is Reference.BLEND
+    with pytest.raises(InputError, match=r"aircraft\[1\]\.reference"):
+        parse_scenario(_doc(reference="root"), name="x")
+    doc = _doc()
+    doc["aircraft"][0]["reference"] = "leader"
+    with pytest.raises(InputError, match=r"aircraft\[0\]\.reference: only trailers"):
+        parse_scenario(doc, name="x")
+
+
+def test_predecessor_weight_is_validated(tmp_path) -> None:
+    assert load_gains("paper_uav").trailer.predecessor_weight == pytest.approx(0.15)
+    text = (load_gains("paper_uav").source.read_text()
+            .replace("predecessor_weight = 0.15", "predecessor_weight = 1.0"))
+    path = tmp_path / "bad.toml"
+    path.write_text(text)
+    with pytest.raises(InputError, match="predecessor_weight"):
+        load_gains(path)
+    assert math.isfinite(load_gains("f16").trailer.predecessor_weight)
