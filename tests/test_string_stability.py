@@ -1,8 +1,8 @@
 """String stability of predecessor-following chains (issue 15), real JSBSim, wake off unless stated.
 
 Known answers: with the original law (reference = "predecessor") an eight-ship
-chain amplifies its own numerical noise by ~7-10x per link and diverges in
-still air; with leader-and-predecessor information (reference = "blend") a
+chain amplifies its own numerical noise by more than 20x over five links and
+diverges in still air; with leader-and-predecessor information (reference = "blend") a
 0.3 m side-step of wing1 must not grow down the string, and the measured
 transfer of a predecessor's formation error to its follower must have a gain
 <= 1 (Swaroop & Hedrick 1996).
@@ -58,15 +58,19 @@ def test_blend_error_transfer_gain_is_at_most_one(axis: int, amplitude: float) -
     assert np.all(tr.gain[good] <= 1.0)
 
 
-@pytest.mark.xfail(strict=True, reason="issue 15 open: in the wake at 0.85 b an 8-ship chain still "
-                   "diverges (blend ~60 s, leader ~55 s): the wake itself couples each wing to the "
-                   "actual position of the one ahead")
 def test_blend_chain_in_the_wake_holds_120_s() -> None:
     run = fly(chain(8, Reference.BLEND, duration_s=120.0, spacing_span=(2.0, 0.85)), wake=True)
     assert run.ok, run.reason
+    assert run.sim_time_s == pytest.approx(120.0, abs=0.02)
+    rms = run.rms(20.0)
+    print("in-wake spacing RMS after 20 s per wing, m:", np.round(rms[1:], 4))
+    # in the wakes of every aircraft ahead, each wing holds its spacing to 2 cm
+    assert np.all(rms[1:] < 0.02)
 
 
-def test_v_formation_is_symmetric_and_the_inner_wings_benefit() -> None:
+def test_v_formation_is_symmetric_and_the_trailing_positions_benefit_most() -> None:
+    # the literature's shape (e.g. Lissaman & Shollenberger, Science 168, 1970; Hummel, J. Theor.
+    # Biol. 104, 1983): every wing saves, and a wing saves more the more wakes lie ahead of it
     sc = load_scenario("v-formation")
     assert len(sc.aircraft) == 9
     assert all(a.reference is Reference.BLEND for a in sc.aircraft[1:])
@@ -84,9 +88,11 @@ def test_v_formation_is_symmetric_and_the_inner_wings_benefit() -> None:
     change = {n: 100.0 * (mean[i] / loop.solo_reference[n]["thrust_n"] - 1.0) for i, n in enumerate(tel.names)}
     print({k: round(v, 1) for k, v in change.items()})
     for k in range(1, 5):
-        assert change[f"right{k}"] == pytest.approx(change[f"left{k}"], abs=1.0)
-    for k in (1, 2):
-        assert change[f"right{k}"] < -8.0
+        assert change[f"right{k}"] == pytest.approx(change[f"left{k}"], abs=0.5)
+    for side in ("right", "left"):
+        saving = [-change[f"{side}{k}"] for k in range(1, 5)]
+        assert saving[0] > 8.0
+        assert all(b > a for a, b in zip(saving, saving[1:])), saving
 
 
 def _doc(**wing):
