@@ -27,7 +27,8 @@ PAPER_UAV_SPAN_M = 0.8796   # aircraft/paper_uav metrics (the loop's spans_m)
 
 
 def test_the_original_law_is_string_unstable() -> None:
-    run = fly(chain(8, Reference.PREDECESSOR, duration_s=30.0))
+    # today's law with today's gains (paper_uav.toml), as in the issue
+    run = fly(chain(8, Reference.PREDECESSOR, duration_s=30.0, gains=None))
     assert not run.ok and run.reason.startswith("diverged"), run.reason
     assert run.sim_time_s < 30.0
     rms = run.rms(5.0, 10.0)
@@ -122,4 +123,5 @@ def test_predecessor_weight_is_validated(tmp_path) -> None:
     path.write_text(text)
     with pytest.raises(InputError, match="predecessor_weight"):
         load_gains(path)
+    assert load_gains("paper_uav_formation").trailer.predecessor_weight == pytest.approx(0.15)
     assert math.isfinite(load_gains("f16").trailer.predecessor_weight)

@@ -36,13 +36,14 @@ from jsbsim_wake.tomlfile import read_named_toml
 
 def chain(n: int, reference: Reference | str = Reference.BLEND, *, spacing_span: tuple[float, float] = (2.0, 1.5),
           duration_s: float = 60.0, step_m: float = 0.0, step_at_s: float = 5.0, step_ramp_s: float = 1.0,
-          span_m: float | None = None) -> Scenario:
+          span_m: float | None = None, gains: str | None = "paper_uav_formation") -> Scenario:
     """An echelon of ``n`` paper UAVs, each trailer following its predecessor.
 
     ``spacing_span``: (behind, right) offset of every trailer from its leader,
     spans.  ``step_m`` (m, to the right) is a side-step of wing1 at
     ``step_at_s`` over ``step_ramp_s``; it needs the leader's span
-    ``span_m`` (m) to express it in spans.  ``reference`` applies to every trailer.
+    ``span_m`` (m) to express it in spans.  ``reference`` and ``gains`` (a gain
+    file's name or path; None: the model's own) apply to every trailer.
     """
     src = read_named_toml("echelon", "scenarios", "scenario")
     doc = copy.deepcopy(src.doc)
@@ -54,6 +55,8 @@ def chain(n: int, reference: Reference | str = Reference.BLEND, *, spacing_span:
         w.pop("script", None)
         w.update(name=f"wing{k}", leader="lead" if k == 1 else f"wing{k - 1}", start=[dx, dy, 0.0],
                  reference=Reference(reference).value)
+        if gains is not None:
+            w["gains"] = gains
         if k == 1 and step_m:
             if span_m is None:
                 raise ValueError("chain: a side-step needs span_m")
