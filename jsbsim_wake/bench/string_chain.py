@@ -21,6 +21,7 @@ from __future__ import annotations
 
 import copy
 import math
+import warnings
 from dataclasses import dataclass
 
 import numpy as np
@@ -98,12 +99,20 @@ class ChainRun:
         """Peak |error| (3-D norm) of every aircraft after ``after_s``, m, (n,)."""
         e = self.spacing_error_m if kind == "spacing" else self.formation_error_m
         sel = self.t_s >= after_s
-        return np.nanmax(np.linalg.norm(e[sel], axis=2), axis=0) if sel.any() else np.full(len(self.names), np.nan)
+        if not sel.any():
+            return np.full(len(self.names), np.nan)
+        with warnings.catch_warnings():     # the leader's spacing error is NaN throughout
+            warnings.simplefilter("ignore", RuntimeWarning)
+            return np.nanmax(np.linalg.norm(e[sel], axis=2), axis=0)
 
     def rms(self, after_s: float, until_s: float | None = None) -> np.ndarray:
         """RMS of the spacing error's norm between the times, m, (n,)."""
         sel = (self.t_s >= after_s) & (self.t_s <= (until_s if until_s is not None else math.inf))
-        return np.sqrt(np.nanmean(np.sum(self.spacing_error_m[sel] ** 2, axis=2), axis=0))
+        if not sel.any():
+            return np.full(len(self.names), np.nan)
+        with warnings.catch_warnings():     # the leader's spacing error is NaN throughout
+            warnings.simplefilter("ignore", RuntimeWarning)
+            return np.sqrt(np.nanmean(np.sum(self.spacing_error_m[sel] ** 2, axis=2), axis=0))
 
 
 def fly(sc: Scenario, *, wake: bool = False, disturb=None) -> ChainRun:
