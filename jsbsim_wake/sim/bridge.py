@@ -35,7 +35,7 @@ class RAW(IntEnum):
     T_S = 0
     LAT_RAD = 1
     LON_RAD = 2
-    H_SL_FT = 3
+    GEOD_ALT_FT = 3      #: WGS-84 geodetic height
     ECEF_X_FT = 4
     ECEF_Y_FT = 5
     ECEF_Z_FT = 6
@@ -157,7 +157,7 @@ def bridge_step(raw, origin_ecef_m, R_ned0_from_ecef, tips_b, effective_span_m, 
         t[AC.T_S] = raw[i, RAW.T_S]
         t[AC.LAT_RAD] = raw[i, RAW.LAT_RAD]
         t[AC.LON_RAD] = raw[i, RAW.LON_RAD]
-        t[AC.ALT_M] = raw[i, RAW.H_SL_FT] * M_PER_FT
+        t[AC.ALT_M] = raw[i, RAW.GEOD_ALT_FT] * M_PER_FT
         for j in range(3):
             t[AC.N_M + j] = pos[j]
             t[AC.VN_MPS + j] = raw[i, RAW.VN_FPS + j] * M_PER_FT

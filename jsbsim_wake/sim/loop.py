@@ -26,6 +26,7 @@ from __future__ import annotations
 
 import math
 import time
+from datetime import datetime, timezone
 from collections.abc import Callable, Mapping
 from dataclasses import replace
 from pathlib import Path
@@ -46,9 +47,12 @@ from jsbsim_wake.sim.engine import AircraftSetup, CoSimulation
 from jsbsim_wake.sim.io_layout import pack_controls
 from jsbsim_wake.sim.live_params import LiveParameters
 from jsbsim_wake.sim.observation import N_CTRL
-from jsbsim_wake.sim.run_summary import RunOptions, RunStats, RunSummary, model_text
+from jsbsim_wake.metrics.history import History
+from jsbsim_wake.sim.run_summary import RunOptions, model_text
+from jsbsim_wake.sim.solo import measure_solo_reference
+from jsbsim_wake.sim.summary import RunSummary, summarise
 from jsbsim_wake.sim.script import ScriptTables, TrailerScript
-from jsbsim_wake.sim.step_kernel import control_step, sense_straight
+from jsbsim_wake.sim.step_kernel import SENSE, control_step, sense_straight, sense_straight_turbulent
 from jsbsim_wake.sim.telemetry import AC
 
 #: Checks other than NaN (limits, the progress callback) run at this fraction of the steps.
@@ -69,11 +73,6 @@ class StepLoop:
             raise InputError(f"--duration: must be > 0, got {self.duration_s}")
         if options.speed is not None and not options.speed > 0:
             raise InputError(f"--speed: must be > 0, got {options.speed}")
-        if scenario.atmosphere.shared_turbulence() is not None:
-            # the field exists (jsbsim_wake.physics.turbulence) but is not in the step loop yet:
-            # refuse rather than run without the turbulence the scenario asks for
-            raise InputError("atmosphere.turbulence_field: \"shared\" is not wired into the step loop "
-                             "yet; use \"jsbsim\" (JSBSim's own turbulence per aircraft)")
         leaders = [a for a in scenario.aircraft if a.role is Role.LEADER]
         if len(leaders) != 1:
             raise InputError(f"aircraft: exactly one leader is supported, got {len(leaders)}")
@@ -100,7 +99,18 @@ class StepLoop:
             recorder._check_path(Path(options.out_path))
             every = recorder._decimation(scenario.dt_s, options.record_rate_hz)
             recorder.visual_decimation(scenario.dt_s, every, options.visual_rate_hz)
-        self._build()
+        self._live = None
+        self._live_process = None
+        if options.live is not None:
+            # the live server's start-up (SDK, compiled kernel) overlaps the FDM loading
+            from jsbsim_wake.live.sink import LiveProcess
+            self._live_process = LiveProcess()
+        try:
+            self._build()
+        except BaseException:
+            if self._live_process is not None:
+                self._live_process.close()
+            raise
         self._writer = None
         if options.out_path is not None:
             # take the recorder's writer process now (the CLI started it first thing): its start-up overlaps the trim
@@ -111,6 +121,10 @@ class StepLoop:
         if options.stream is not None:
             self._stream = options.stream.open_streamer(self.sim.telemetry, self.scenario_sysids,
                                                         self.live_parameters)
+        # one start time for every sink: live and recorded messages carry the same log times
+        self._start_time_utc = datetime.now(timezone.utc)
+        if options.live is not None:
+            self._open_live()
         n = len(scenario.aircraft)
         #: the built-in autopilots' controls of the step being sensed, (n, N_CTRL), columns CTL
         self.builtin_controls = np.zeros((n, N_CTRL))
@@ -121,7 +135,10 @@ class StepLoop:
         self.ok = True
         self.reason = "not started"
         self.summary: RunSummary | None = None
-        self._stats = RunStats(self.sim.telemetry)
+        #: full-rate copies of the columns the summary and the metrics need (one entry per step)
+        self.history = History(n, self.n_steps, options.history_columns)
+        self._not_finite = False
+        self.turbulence = None      # the shared field's TurbulenceBridge, built by start() (issue 14)
         self._controllers: dict[int, Callable] = {}
         self._observe = None
         self._wall0 = time.perf_counter()
@@ -171,6 +188,32 @@ class StepLoop:
         self.live_parameters = LiveParameters(sc, self.sim.telemetry, self.script_tables,
                                               self.trailer_scripts, alt0)
 
+    def _open_live(self) -> None:
+        """Start the live Foxglove server (InputError if it cannot listen); stop the other outputs if so."""
+        from jsbsim_wake.live import LiveSink
+        from jsbsim_wake.record import RunMetadata
+        sc = self.scenario
+        meta = RunMetadata(scenario_name=sc.name, scenario_text=sc.source_text,
+                           coupling_model=model_text(sc, self.options), start_time_utc=self._start_time_utc,
+                           spans_m=dict(self.spans_m),
+                           phase_names={n: tuple(s.phase_names) for n, s in self.trailer_scripts.items()})
+        try:
+            self._live = LiveSink.open(self.options.live, telemetry=self.sim.telemetry, metadata=meta,
+                                       dt_s=sc.dt_s, process=self._live_process)
+        except BaseException:
+            if self._writer is not None:
+                self._writer.close()
+                self._writer = None
+            if self._stream is not None:
+                self._stream.close()
+                self._stream = None
+            raise
+
+    @property
+    def live_url(self) -> str | None:
+        """The address of the live Foxglove server (``ws://host:port``), if the run is served live."""
+        return self._live.url if self._live is not None else None
+
     def _open_outputs(self) -> None:
         opts, sc, tel = self.options, self.scenario, self.sim.telemetry
         if opts.stream is not None and self._stream is None:
@@ -181,10 +224,12 @@ class StepLoop:
             phase_names = {name: tuple(s.phase_names) for name, s in self.trailer_scripts.items()}
             meta = RunMetadata(
                 scenario_name=sc.name, scenario_text=sc.source_text, coupling_model=model_text(sc, opts),
-                spans_m=dict(self.spans_m), phase_names=phase_names,
+                start_time_utc=self._start_time_utc, spans_m=dict(self.spans_m), phase_names=phase_names,
                 solo_reference=getattr(self, "solo_reference", {}),
                 extra={"dt_s": repr(sc.dt_s), "wake": "on" if opts.wake else "off",
-                       **sysids_metadata(tel.names, self.sysids)})
+                       **sysids_metadata(tel.names, self.sysids),
+                       **(self.turbulence.metadata() if self.turbulence is not None
+                          else {"turbulence_field": sc.atmosphere.turbulence_field.value})})
             self._recorder = Recorder.open(opts.out_path, telemetry=tel, metadata=meta, dt_s=sc.dt_s,
                                            record_rate_hz=opts.record_rate_hz,
                                            visual_rate_hz=opts.visual_rate_hz, writer=self._writer)
@@ -197,9 +242,10 @@ class StepLoop:
             pass
 
     # ------------------------------------------------------------ life cycle
-    def start(self, progress: Progress | None = None) -> bool:
+    def start(self, progress: Progress | None = None, seed: int | None = None) -> bool:
         """Trim every aircraft, open the outputs and sense the first step.
 
+        ``seed`` replaces the scenario's turbulence seed for this episode.
         Returns False (and :attr:`done` is set, with the reason) if the run
         could not start, for example because a trim failed.
         """
@@ -208,31 +254,26 @@ class StepLoop:
         self.reason = "running"
         self._progress = progress
         sc, sim = self.scenario, self.sim
-        tel = sim.telemetry
         self._wall0 = time.perf_counter()
         try:
             sim.initialise(sc.atmosphere.wind_ned_mps)
             self.trims = {v.name: capture_trim(v.fdm) for v in sim.vehicles}
-            sim.read_states()
-            sim.couple()
-            self.solo_reference = {}
-            for i, v in enumerate(sim.vehicles):
-                self.solo_reference[v.name] = {"thrust_n": float(tel.aircraft[i, AC.THRUST_N])}
-                ff = float(tel.aircraft[i, AC.FUEL_FLOW_KG_S])
-                if math.isfinite(ff):
-                    self.solo_reference[v.name]["fuel_flow_kg_s"] = ff
+            # thrust and fuel flow of a settled solo state (the trim's fuel flow is stale: NOTES.md)
+            self.solo = measure_solo_reference(sim)
+            self.solo_reference = {name: ref.as_dict() for name, ref in self.solo.items()}
         except RunFault as exc:
             self._open_outputs_safely()
             self._stop(f"trim failed: {exc.reason}", False)
             return False
         try:
+            self.turbulence = self._build_turbulence()     # issue 14: the shared field (None: off)
             self._open_outputs()
         except WakeError as exc:
             self._stop(str(exc), False)
             return False
         if sc.atmosphere.jsbsim_turbulence is not Turbulence.NONE:
             sim.set_turbulence(sc.atmosphere.jsbsim_turbulence.jsbsim_code, sc.atmosphere.turbulence_severity,
-                               sc.atmosphere.turbulence_wind_20ft_mps, sc.atmosphere.seed)
+                               sc.atmosphere.turbulence_wind_20ft_mps, sc.atmosphere.seed if seed is None else seed)
         self.autopilots = BuiltinAutopilots(sc, self.gains, self.trims, self.script_tables,
                                             sim.telemetry, sim._leader_index)
         self.builtin_controls = self.autopilots.controls
@@ -293,12 +334,19 @@ class StepLoop:
         """
         if self.done:
             return
-        if not self._guarded(self._act, overrides):
-            return
-        if self.steps >= self.n_steps:
-            self._stop("completed", True)
-        else:
-            self._guarded(self._sense)
+        try:
+            self._act(overrides)
+            if self.steps >= self.n_steps:
+                self._stop("completed", True)
+            else:
+                self._sense()
+        except RunFault as exc:
+            self._stop(str(exc), False)
+        except KeyboardInterrupt:
+            self._stop("interrupted", False)
+            raise
+        except Exception as exc:  # a crash inside one FDM or a controller: stop cleanly, keep the record
+            self._stop(f"error: {type(exc).__name__}: {exc}", False)
 
     def _guarded(self, fn, *args) -> bool:
         try:
@@ -313,19 +361,37 @@ class StepLoop:
             self._stop(f"error: {type(exc).__name__}: {exc}", False)
         return False
 
+    def _build_turbulence(self):
+        """The shared turbulence field (issue 14), generated once from the trimmed geometry; None when off."""
+        sc, sim = self.scenario, self.sim
+        config = sc.atmosphere.shared_turbulence()
+        if config is None:
+            return None
+        from jsbsim_wake.physics.turbulence.shared import SharedTurbulence
+        from jsbsim_wake.sim.turbulence_bridge import TurbulenceBridge
+        lead = sc.aircraft[self.lead_index]
+        altitude_m = lead.altitude_m if lead.altitude_m is not None else sc.origin_alt_m
+        shared = SharedTurbulence.build(config, altitude_m, sc.atmosphere.wind_ned_mps,
+                                        [v.geometry for v in sim.vehicles], sc.coupling)
+        return TurbulenceBridge(shared, sim.R_ned0_from_ecef)
+
     def _build_kernel_args(self) -> None:
         sim, tel, io = self.sim, self.sim.telemetry, self.sim.io
         ctl = self.autopilots.control_args()
         tail = (*ctl, io.write_map, io.writes)
+        turb = self.turbulence
+        # the shared field has a kernel of its own: without it the step is today's, bit for bit
+        self._sense_kernel = sense_straight if turb is None else sense_straight_turbulent
         self._getters = io.getters
         self._reads = io.reads
+        self._fdm_runs = [v.fdm.run for v in sim.vehicles]
         if sim.wake_mode is WakeMode.STRAIGHT:
             self._sense_head = (
                 io.reads, io.read_map, sim.raw, sim.origin_ecef_m, sim.R_ned0_from_ecef, sim._tips,
                 sim._span_eff, sim._segments, sim._w_alpha, sim._w_beta, sim._lengths, sim.model.rate_terms,
                 sim._code, sim._k, sim._nu, sim.wake, tel.filament_length_m, sim.gust_ned_fps,
                 sim.rates_eff, tel.aircraft, tel.pairs, tel.filaments_ned_m)
-            self._sense_tail = tail
+            self._sense_tail = tail if turb is None else (*tail, *turb.args)
         else:
             self._sense_head = None
             self._control_tail = (*tail, sim.gust_ned_fps, sim.rates_eff)
@@ -335,14 +401,18 @@ class StepLoop:
         dt = self.scenario.dt_s
         if self._sense_head is not None:
             self._reads[:] = [g() for g in self._getters]
-            changed = sense_straight(*self._sense_head, t, dt, *self._sense_tail)
+            flags = self._sense_kernel(*self._sense_head, t, dt, *self._sense_tail)
         else:
             sim = self.sim
             sim.read_states()
             sim.couple()
-            changed = control_step(t, dt, sim.telemetry.aircraft, *self._control_tail)
-        if changed:
-            self._phase_events(t)
+            if self.turbulence is not None:
+                self.turbulence.step(t, sim.telemetry.aircraft, sim.gust_ned_fps, sim.rates_eff)
+            flags = control_step(t, dt, sim.telemetry.aircraft, *self._control_tail)
+        if flags:
+            self._not_finite = bool(flags & SENSE.NOT_FINITE)
+            if flags & SENSE.PHASE_CHANGED:
+                self._phase_events(t)
 
     def _phase_events(self, t: float) -> None:
         ap, rec, sim = self.autopilots, self._recorder, self.sim
@@ -350,11 +420,15 @@ class StepLoop:
             phase = int(ap.phases[i])
             if phase != ap.prev_phases[i]:
                 ap.prev_phases[i] = phase
-                if rec is not None and self.steps > 0:
+                if self.steps > 0 and (rec is not None or self._live is not None):
                     v = sim.vehicles[i]
                     names = (self.trailer_scripts[v.name].phase_names if v.name in self.trailer_scripts
                              else self.leader_script.phase_names)
-                    rec.event(t, LogLevel.INFO, f"{v.name}: phase {names[phase]!r}")
+                    message = f"{v.name}: phase {names[phase]!r}"
+                    if rec is not None:
+                        rec.event(t, LogLevel.INFO, message)
+                    if self._live is not None:
+                        self._live.event(t, LogLevel.INFO, message)
 
     def _act(self, overrides: Mapping[int, np.ndarray] | None) -> None:
         sim, tel = self.sim, self.sim.telemetry
@@ -378,7 +452,10 @@ class StepLoop:
             self._stream.update(tel)
             for change in self._stream.take_changes():
                 self._apply_live_change(change, t)
-        if not self._stats.update(t):
+        if self._live is not None:
+            self._live.update(tel)
+        self.history.append(tel.aircraft)
+        if self._not_finite:
             raise RunFault("diverged: a state is not a number", t)
         if self.steps % CHECK_EVERY_STEPS == 0:
             self._check_limits(t)
@@ -386,9 +463,9 @@ class StepLoop:
                 self._progress(t, self.duration_s)
         for setter, value in zip(sim.io.setters, sim.io.writes.tolist()):
             setter(value)
-        for v in sim.vehicles:
-            if not v.run():
-                raise RunFault(f"JSBSim stopped aircraft {v.name!r}", t)
+        for k, run in enumerate(self._fdm_runs):
+            if not run():
+                raise RunFault(f"JSBSim stopped aircraft {sim.vehicles[k].name!r}", t)
         self.steps += 1
         if self._pacer is not None:
             self._pacer.pace(t + self.scenario.dt_s)
@@ -434,26 +511,31 @@ class StepLoop:
         if self.done:
             return
         self.done = True
-        stats = self._stats
-        t_end = stats.t_last
+        dt = self.scenario.dt_s
+        t_end = max(0, self.history.n - 1) * dt
         if self._writer is not None:       # never used (the run stopped before recording)
             self._writer.close()
             self._writer = None
+        recorded = None
         if self._recorder is not None:
             try:
                 self._recorder.event(t_end, LogLevel.INFO if ok else LogLevel.ERROR, f"run stopped: {reason}")
                 self._recorder.finish(reason)
+                recorded = self.options.out_path
             except WakeError as exc:       # the recording failed late: say so, the run is not ok
                 reason, ok = (f"{reason}; {exc}" if not ok else str(exc)), False
         if self._stream is not None:
             self._stream.close()
+        live = None
+        if self._live is not None:
+            self._live.event(t_end, LogLevel.INFO if ok else LogLevel.ERROR, f"run stopped: {reason}")
+            live = self._live.close()
+            self._live = None
+        elif self._live_process is not None:
+            self._live_process.close()
         self.reason, self.ok = reason, ok
-        solo = getattr(self, "solo_reference", {})
-        tel = self.sim.telemetry
-        self.summary = RunSummary(
-            scenario=self.scenario.name, reason=reason, ok=ok, sim_time_s=t_end,
-            wall_time_s=time.perf_counter() - self._wall0, steps=stats.n, min_separation_m=stats.min_sep,
-            peak_wake_wind_mps=stats.peak_w, peak_p_eff_rad_s=stats.peak_p,
-            station_keeping_rms_m=stats.rms(tel), thrust_change_pct=stats.thrust_change(tel, solo),
-            out_path=self.options.out_path if self._recorder is not None else None,
-            backpressure=self._recorder.backpressure if self._recorder is not None else None)
+        self.summary = summarise(
+            scenario=self.scenario.name, reason=reason, ok=ok, wall_time_s=time.perf_counter() - self._wall0,
+            dt_s=dt, history=self.history, names=self.sim.telemetry.names, solo=getattr(self, "solo", {}),
+            phase_names={n: s.phase_names for n, s in self.trailer_scripts.items()}, out_path=recorded,
+            backpressure=self._recorder.backpressure if self._recorder is not None else None, live=live)

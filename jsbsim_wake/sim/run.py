@@ -13,9 +13,10 @@ from pathlib import Path
 
 from jsbsim_wake.scenario import Scenario
 from jsbsim_wake.sim.loop import CHECK_EVERY_STEPS, StepLoop
-from jsbsim_wake.sim.run_summary import RunOptions, RunStats, RunSummary
+from jsbsim_wake.sim.run_summary import RunOptions
+from jsbsim_wake.sim.summary import RunSummary
 
-__all__ = ["CHECK_EVERY_STEPS", "RunOptions", "RunStats", "RunSummary", "Runner", "default_out_path"]
+__all__ = ["CHECK_EVERY_STEPS", "RunOptions", "RunSummary", "Runner", "default_out_path"]
 
 
 def default_out_path(scenario: Scenario, now: datetime | None = None) -> Path:
@@ -46,6 +47,21 @@ class Runner:
     @property
     def trailer_scripts(self):
         return self.loop.trailer_scripts
+
+    @property
+    def live_url(self) -> str | None:
+        """The address of the live Foxglove server, if the run is served live."""
+        return self.loop.live_url
+
+    @property
+    def history(self):
+        """The run's full-rate history (:class:`~jsbsim_wake.metrics.history.History`)."""
+        return self.loop.history
+
+    @property
+    def solo(self):
+        """Every aircraft's solo reference, by name (after the trim)."""
+        return getattr(self.loop, "solo", {})
 
     def run(self, progress: Callable[[float, float], None] | None = None) -> RunSummary:
         """Fly to the end; ``progress(t_s, duration_s)`` is called every few steps."""
