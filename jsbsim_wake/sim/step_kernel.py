@@ -24,7 +24,7 @@ from enum import IntEnum
 
 from numba import njit
 
-from jsbsim_wake.control.kernel import autopilot_step
+from jsbsim_wake.control.kernel import formation_autopilot_step
 from jsbsim_wake.control.layout import CMD, RoleCode
 from jsbsim_wake.sim.bridge import bridge_step
 from jsbsim_wake.sim.io_layout import pack_controls, pack_wake, raw_from_reads
@@ -42,7 +42,8 @@ class SENSE(IntEnum):
 
 @njit(cache=True)
 def control_step(t_s, dt_s, rows, role_code, start_m, moves, n_moves, phase_starts_s, n_phases,
-                 leader_starts_s, leader_commands, leader_phase_of, n_leader, leader_index, gains, trim,
+                 leader_starts_s, leader_commands, leader_phase_of, n_leader, leader_index,
+                 reference, R_vl_from_ecef, gains, trim,
                  ap_state, commands, phases, prev_phases, controls, write_map, writes, gust_ned_fps,
                  rates_eff):
     """Script commands at ``t_s`` (s), every built-in autopilot, and the flat writes.
@@ -51,7 +52,9 @@ def control_step(t_s, dt_s, rows, role_code, start_m, moves, n_moves, phase_star
     and the phase (``AC.PHASE``, -1 for leaders) are written into it.  The
     script tables are :meth:`ScriptTables.kernel_args
     <jsbsim_wake.sim.script.ScriptTables.kernel_args>`; ``leader_index`` ..
-    ``controls`` the :class:`~jsbsim_wake.control.pack.Autopilots` arrays;
+    ``controls`` the :class:`~jsbsim_wake.control.pack.Autopilots` arrays
+    (``reference``, ``R_vl_from_ecef``: the trailers' station references, see
+    :func:`~jsbsim_wake.control.kernel.formation_autopilot_step`);
     ``phases``/``prev_phases`` (n,) int64.  ``writes`` receives the controls
     and the wake (``gust_ned_fps``, ``rates_eff``).  Returns :class:`SENSE` flags.
     """
@@ -71,7 +74,8 @@ def control_step(t_s, dt_s, rows, role_code, start_m, moves, n_moves, phase_star
         for c in range(AC.N_M, AC.R_RAD_S + 1):
             if not math.isfinite(rows[i, c]):
                 flags |= SENSE.NOT_FINITE
-    autopilot_step(rows, leader_index, role_code, gains, trim, ap_state, commands, dt_s, controls)
+    formation_autopilot_step(rows, leader_index, role_code, reference, R_vl_from_ecef, gains, trim, ap_state,
+                             commands, dt_s, controls)
     pack_controls(controls, write_map, writes)
     pack_wake(gust_ned_fps, rates_eff, write_map, writes)
     return flags
@@ -82,7 +86,8 @@ def sense_straight(reads, read_map, raw, origin_ecef_m, R_ned0_from_ecef, tips_b
                    segments_b, w_alpha, w_beta, lengths_m, rate_terms, model_code, core_coefficient,
                    viscosity_m2_s, wake_on, filament_length_m, gust_ned_fps, rates_eff, tel, tel_pairs,
                    tel_fil, t_s, dt_s, role_code, start_m, moves, n_moves, phase_starts_s, n_phases,
-                   leader_starts_s, leader_commands, leader_phase_of, n_leader, leader_index, gains,
+                   leader_starts_s, leader_commands, leader_phase_of, n_leader, leader_index,
+                   reference, R_vl_from_ecef, gains,
                    trim, ap_state, commands, phases, prev_phases, controls, write_map, writes):
     """The whole sensed half of a straight-mode step (see the module docstring)."""
     raw_from_reads(reads, read_map, raw)
@@ -90,7 +95,8 @@ def sense_straight(reads, read_map, raw, origin_ecef_m, R_ned0_from_ecef, tips_b
                 w_beta, lengths_m, rate_terms, model_code, core_coefficient, viscosity_m2_s, wake_on,
                 filament_length_m, leader_index, gust_ned_fps, rates_eff, tel, tel_pairs, tel_fil)
     return control_step(t_s, dt_s, tel, role_code, start_m, moves, n_moves, phase_starts_s, n_phases,
-                        leader_starts_s, leader_commands, leader_phase_of, n_leader, leader_index, gains,
+                        leader_starts_s, leader_commands, leader_phase_of, n_leader, leader_index,
+                        reference, R_vl_from_ecef, gains,
                         trim, ap_state, commands, phases, prev_phases, controls, write_map, writes,
                         gust_ned_fps, rates_eff)
 
@@ -101,7 +107,9 @@ def sense_straight_turbulent(reads, read_map, raw, origin_ecef_m, R_ned0_from_ec
                              viscosity_m2_s, wake_on, filament_length_m, gust_ned_fps, rates_eff, tel,
                              tel_pairs, tel_fil, t_s, dt_s, role_code, start_m, moves, n_moves, phase_starts_s,
                              n_phases, leader_starts_s, leader_commands, leader_phase_of, n_leader,
-                             leader_index, gains, trim, ap_state, commands, phases, prev_phases, controls,
+                             leader_index,
+                             reference, R_vl_from_ecef, gains, trim, ap_state, commands, phases, prev_phases,
+                             controls,
                              write_map, writes, *turbulence):
     """:func:`sense_straight` with the shared turbulence field added to the wake before the writes.
 
@@ -115,6 +123,7 @@ def sense_straight_turbulent(reads, read_map, raw, origin_ecef_m, R_ned0_from_ec
                 filament_length_m, leader_index, gust_ned_fps, rates_eff, tel, tel_pairs, tel_fil)
     turbulence_bridge(t_s, tel, gust_ned_fps, rates_eff, *turbulence)
     return control_step(t_s, dt_s, tel, role_code, start_m, moves, n_moves, phase_starts_s, n_phases,
-                        leader_starts_s, leader_commands, leader_phase_of, n_leader, leader_index, gains,
+                        leader_starts_s, leader_commands, leader_phase_of, n_leader, leader_index,
+                        reference, R_vl_from_ecef, gains,
                         trim, ap_state, commands, phases, prev_phases, controls, write_map, writes,
                         gust_ned_fps, rates_eff)
