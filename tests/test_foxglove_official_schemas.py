@@ -57,7 +57,7 @@ def test_every_foxglove_message_of_a_run_validates_against_foxglove_s_own_schema
             errors = list(validators[schema.name].iter_errors(doc))
             assert not errors, (channel.topic, errors[0].message)
             counts[schema.name] = counts.get(schema.name, 0) + 1
-    # every kind was there: transforms and fixes at the visual rate (30 Hz: 61 of the 241 steps), the scene,
+    # every kind was there: transforms and fixes at the visual rate (30 Hz: 60 of the 240 steps), the scene,
     # the run's events
     assert set(counts) == set(SCHEMAS), counts
-    assert counts["foxglove.FrameTransform"] >= 2 * 61
+    assert counts["foxglove.FrameTransform"] >= 2 * 60

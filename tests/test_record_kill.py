@@ -189,20 +189,23 @@ def test_a_run_whose_writer_is_killed_stops_with_a_run_fault(tmp_path: Path) -> 
 
     def kill_at_3_s(t_s: float, total_s: float) -> None:
         if t_s >= 3.0 and writers[0].pid is None and not killed:
-            # the loop flies 3 s in a few tens of milliseconds: let the writer finish starting first
-            runner.loop._recorder._check_started()
+            # the loop flies 3 s in a few tens of milliseconds: have the writer put everything so far in
+            # the file first, so that what the file must keep is known
+            runner.loop._recorder.sync()
+            synced.append(runner.loop.history.n)
             killed.append(True)
             os.kill(pids[0], signal.SIGKILL)
             runner.loop._recorder._process.wait(timeout=30)    # dead before the next hand-off
 
     killed: list[bool] = []
+    synced: list[int] = []
     runner = Runner(load_scenario("formation"), RunOptions(duration_s=8.0, out_path=path, writer_factory=factory))
     pids = [writers[0].pid]
     summary = runner.run(progress=kill_at_3_s)
     assert killed and not summary.ok
     assert "recorder: the writer process for" in summary.reason and "died" in summary.reason
     assert 3.0 <= summary.sim_time_s < 5.0
-    run = load_run(path)  # what the writer flushed before it was killed: whole seconds from the start
+    run = load_run(path)  # everything the writer had put in the file before it was killed
     t_s = run.topic("lead", AircraftTopic.STATE)["t_s"]
-    assert not run.complete and t_s.size % 120 == 0 and t_s.size <= 4 * 120
+    assert not run.complete and t_s.size == synced[0]
     np.testing.assert_allclose(np.diff(t_s), 1.0 / 120.0, rtol=0, atol=1e-9)  # no step missing

@@ -20,6 +20,9 @@ import subprocess
 from pathlib import Path
 
 import pytest
+from mcap.reader import make_reader
+
+from jsbsim_wake.record import cdr
 
 import synthetic_run as syn
 from jsbsim_wake.record import load_run
@@ -119,7 +122,7 @@ def test_mcap_core_reads_every_message_and_checks_every_crc(tmp_path: Path) -> N
         return at + -at % 8 + 32
 
     def wake_bytes(others: list[str]) -> int:
-        at = 8 + 16 * 8 + 4
+        at = 8 + len(cdr.WAKE_VALUES) * 8 + 4
         for name in others:
             at += -at % 4
             at = generator_bytes(at, name)
@@ -140,8 +143,10 @@ def test_mcap_core_rejects_a_corrupted_chunk(tmp_path: Path) -> None:
     # the check above would be worthless if the reader did not look at the CRCs: flip one byte in a chunk
     path = tmp_path / "run.mcap"
     syn.record(str(path), 1.0, n_trailers=1)
+    with path.open("rb") as f:
+        chunk = make_reader(f).get_summary().chunk_indexes[0]
     data = bytearray(path.read_bytes())
-    data[len(data) // 3] ^= 0xFF
+    data[chunk.chunk_start_offset + chunk.chunk_length // 2] ^= 0xFF     # inside the first chunk's records
     path.write_bytes(bytes(data))
     script = tmp_path / "read.js"
     script.write_text(READER_JS)
