@@ -131,6 +131,7 @@ def _env_steps_per_s(scenario: str) -> float:
         from jsbsim_wake.rl.bench import env_steps_per_s
     except ImportError:     # the rl extra is not installed
         return math.nan
+    env_steps_per_s(scenario, agent_hz=30.0, seconds=1.0)     # load the env's kernels first: not timed
     return env_steps_per_s(scenario, agent_hz=30.0, seconds=20.0)
 
 

@@ -295,8 +295,10 @@ class StepLoop:
             from jsbsim_wake.mavlink import Pacer
             self._pacer = Pacer(self.options.speed)
         self._init_speed = np.array([t.airspeed_mps for t in self.trims.values()])
-        self._wall0 = time.perf_counter()       # the real-time factor is that of the stepping loop
-        return self._guarded(self._sense)
+        ok = self._guarded(self._sense)
+        # the real-time factor is that of the stepping loop (the first sense loads the compiled kernels)
+        self._wall0 = time.perf_counter()
+        return ok
 
     def run(self, progress: Progress | None = None) -> RunSummary:
         """Start and step to the end with the built-in autopilots (and the scenario's controllers)."""
