@@ -74,6 +74,8 @@ def test_sigkill_during_a_run_keeps_all_but_the_last_second(tmp_path):
     assert out.returncode == 0, out.stderr
     info = json.loads(out.stdout)
     assert info["complete"] is False
-    # about 4 s flew (paced at real time); at most about a second is lost
-    assert 2.0 <= info["duration_s"] <= 5.0, info["duration_s"]
+    # 4.5 s passed after the file appeared (paced at real time). The writer creates the file when it has
+    # started, which on a busy machine is up to a couple of seconds into the loop; at most about a second
+    # of what flew is lost
+    assert 2.0 <= info["duration_s"] <= 7.5, info["duration_s"]
     assert info["topics"]["/aircraft/wing/state"] >= 120 * 2

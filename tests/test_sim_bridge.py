@@ -18,6 +18,16 @@ from jsbsim_wake.units import FT_PER_M, KG_M3_PER_SLUG_FT3, M_PER_FT, N_PER_LBF
 B = 0.8796
 
 
+def _open_step(sim: CoSimulation) -> None:
+    """One uncontrolled coupled step of the engine alone (the controls stay at trim): the bridge's
+    inputs and outputs without the autopilots of the step loop."""
+    sim.read_states()
+    sim.couple()
+    sim.write_wake()
+    for v in sim.vehicles:
+        assert v.run()
+
+
 def _formation(wake: bool = True) -> CoSimulation:
     sim = CoSimulation([AircraftSetup("lead", "paper_uav", (0.0, 0.0, 0.0), 19.8),
                         AircraftSetup("wing", "paper_uav", (-2 * B, 0.8 * B, 0.05), 19.8,
@@ -31,7 +41,7 @@ def _formation(wake: bool = True) -> CoSimulation:
 def test_bridge_writes_the_coupling_core_result():
     sim = _formation()
     for _ in range(30):
-        sim.step()
+        _open_step(sim)
     sim.read_states()
     sim.couple()
     raw = sim.raw
@@ -70,7 +80,7 @@ def test_bridge_writes_the_coupling_core_result():
 
 def test_upwash_raises_the_trailers_alpha_in_the_same_step():
     on, off = _formation(wake=True), _formation(wake=False)
-    on.step(); off.step()
+    _open_step(on); _open_step(off)
     on.read_states(); off.read_states()
     w_bz = on.telemetry.aircraft[1, AC.WIND_BZ_MPS]
     V = on.raw[1, RAW.VT_FPS] * M_PER_FT
@@ -87,6 +97,6 @@ def test_wake_off_trailer_flies_like_a_solo_aircraft():
                         origin_alt_m=150.0, wake=False)
     solo.initialise()
     for _ in range(240):
-        off.step(); solo.step()
+        _open_step(off); _open_step(solo)
     off.read_states(); solo.read_states()
     np.testing.assert_array_equal(off.raw[1], solo.raw[0])
