@@ -337,23 +337,18 @@ class StepLoop:
         if they have one, else by the built-in autopilot.  Then the next step
         is sensed.  Does nothing once :attr:`done`.
         """
-        if self.done:
-            return
-        try:
-            self._act(overrides)
-            if self.steps >= self.n_steps:
-                self._stop("completed", True)
-            else:
-                self._sense()
-        except RunFault as exc:
-            self._stop(str(exc), False)
-        except KeyboardInterrupt:
-            self._stop("interrupted", False)
-            raise
-        except Exception as exc:  # a crash inside one FDM or a controller: stop cleanly, keep the record
-            self._stop(f"error: {type(exc).__name__}: {exc}", False)
+        if not self.done:
+            self._guarded(self._step, overrides)
+
+    def _step(self, overrides: Mapping[int, np.ndarray] | None) -> None:
+        self._act(overrides)
+        if self.steps >= self.n_steps:
+            self._stop("completed", True)
+        else:
+            self._sense()
 
     def _guarded(self, fn, *args) -> bool:
+        """``fn(*args)``; a fault stops the run cleanly with its reason (Ctrl-C stops it and is re-raised)."""
         try:
             fn(*args)
             return True
