@@ -33,7 +33,7 @@ from jsbsim_wake.physics.geometry import effective_tips_b
 from jsbsim_wake.physics.path_wake import PathWakeConfig
 from jsbsim_wake.scenario import WakeMode
 from jsbsim_wake.sim.bridge import N_RAW, bridge_step
-from jsbsim_wake.sim.io_layout import IoLayout, pack_controls, pack_wake, raw_from_reads
+from jsbsim_wake.sim.io_layout import IoLayout, raw_from_reads
 from jsbsim_wake.sim.telemetry import Telemetry
 from jsbsim_wake.sim.vehicle import Vehicle, geometry_from_metrics
 from jsbsim_wake.units import FT_PER_M
@@ -197,14 +197,6 @@ class CoSimulation:
         io = self.io
         io.reads[:] = [g() for g in io.getters]
         raw_from_reads(io.reads, io.read_map, self.raw)
-
-    def write_all(self, controls: np.ndarray) -> None:
-        """Every aircraft's controls (n, 4; columns CTL), effective wind and wake rates."""
-        io = self.io
-        pack_controls(controls, io.write_map, io.writes)
-        pack_wake(self.gust_ned_fps, self.rates_eff, io.write_map, io.writes)
-        for setter, value in zip(io.setters, io.writes.tolist()):
-            setter(value)
 
     def couple(self) -> None:
         """Bridge: wake on every receiver (and the telemetry), from the raw states."""

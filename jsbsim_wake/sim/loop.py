@@ -46,7 +46,7 @@ from jsbsim_wake.sim.controllers import ControllerContext, load_factory
 from jsbsim_wake.sim.engine import AircraftSetup, CoSimulation
 from jsbsim_wake.sim.io_layout import pack_controls
 from jsbsim_wake.sim.live_params import LiveParameters
-from jsbsim_wake.sim.observation import N_CTRL
+from jsbsim_wake.sim.observation import N_CTRL, Observation
 from jsbsim_wake.metrics.history import History
 from jsbsim_wake.sim.run_summary import RunOptions, model_text
 from jsbsim_wake.sim.solo import measure_solo_reference
@@ -478,7 +478,6 @@ class StepLoop:
 
     def observe(self, i: int):
         """The observation of aircraft ``i`` at the sensed step (a snapshot)."""
-        from jsbsim_wake.sim.observation import Observation
         tel = self.sim.telemetry
         rows = tel.aircraft
         L = tel.leader_index[i]
