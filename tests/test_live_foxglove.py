@@ -41,7 +41,7 @@ from jsbsim_wake.live.config import DEFAULT_PORT, parse_live  # noqa: E402
 
 NAMES = ("tanker", "receiver")
 STATE_TOPICS = {f"/aircraft/{n}/state" for n in NAMES}
-NEEDED = {"/tf", "/scene", *STATE_TOPICS}
+NEEDED = {"/tf", "/scene", "/events", *STATE_TOPICS}
 
 
 def cli(*args: str) -> list[str]:

@@ -24,7 +24,6 @@ import os
 import signal
 import sys
 import time
-from collections.abc import Callable
 from typing import Any, BinaryIO
 
 from jsbsim_wake.record.protocol import Frame, Reply, read_frame
@@ -62,6 +61,9 @@ def serve(stdin: BinaryIO, reply_fd: int) -> int:
     logging.getLogger("foxglove").addHandler(logging.NullHandler())
     logging.getLogger("foxglove").propagate = False
     context = foxglove.Context()
+    # Every channel is declared before the server listens: a client that connects at once is advertised the
+    # whole set in one message (declared later, a channel reaches it only in a later advertisement).
+    channels, encoder, layout = _declare_channels(hello, context)
     try:
         server = foxglove.start_server(name=hello["server_name"], host=hello["host"], port=int(hello["port"]),
                                        context=context, message_backlog_size=CLIENT_BACKLOG_MESSAGES)
@@ -69,22 +71,21 @@ def serve(stdin: BinaryIO, reply_fd: int) -> int:
         reply(Reply.ERROR + b" " + _one_line(exc).encode())
         return 2
     try:
-        return _serve_run(stdin, reply, hello, context, server)
+        # READY only once the encoder is ready: the first blocks must not wait in the pipe for it
+        reply(Reply.READY + b" " + str(server.port).encode())
+        return _serve_run(stdin, channels, encoder, layout)
     finally:
         server.stop()
 
 
-def _serve_run(stdin: BinaryIO, reply: Callable[[bytes], None], hello: dict[str, Any], context: Any,
-               server: Any) -> int:
-    """Declare the channels, say READY, then encode and log every frame until FINISH or EOF."""
+def _declare_channels(hello: dict[str, Any], context: Any) -> tuple[list[Any], Any, Any]:
+    """The run's channels in ``context`` (the recording's topics and schemas), its encoder and layout."""
     import foxglove
-    import numpy as np
 
-    from jsbsim_wake.record.channels import log_message, message_encoding, schema_record
+    from jsbsim_wake.live.encoding import LiveEncoder
+    from jsbsim_wake.record.channels import message_encoding, schema_record
     from jsbsim_wake.record.encode import RunLayout
-    from jsbsim_wake.record.protocol import split_rows
     from jsbsim_wake.record.topics import SchemaName
-    from jsbsim_wake.sim.telemetry import AC, PAIR
 
     layout = RunLayout(
         names=tuple(hello["names"]),
@@ -100,11 +101,17 @@ def _serve_run(stdin: BinaryIO, reply: Callable[[bytes], None], hello: dict[str,
         channels.append(foxglove.Channel(topic, message_encoding=message_encoding(SchemaName(schema)),
                                          schema=foxglove.Schema(name=name, encoding=encoding, data=data),
                                          context=context).base)
-    from jsbsim_wake.live.encoding import LiveEncoder
+    return channels, LiveEncoder(layout), layout
 
-    # READY only once the encoder is ready: the first blocks must not wait in the pipe for it
-    encoder = LiveEncoder(layout)
-    reply(Reply.READY + b" " + str(server.port).encode())
+
+def _serve_run(stdin: BinaryIO, channels: list[Any], encoder: Any, layout: Any) -> int:
+    """Encode and log every frame until FINISH or EOF."""
+    import numpy as np
+
+    from jsbsim_wake.record.channels import log_message
+    from jsbsim_wake.record.protocol import split_rows
+    from jsbsim_wake.sim.telemetry import AC, PAIR
+
     events = channels[encoder.events_channel]
     n = layout.n_aircraft
     shapes = ((n, len(AC)), (n, n, len(PAIR)), (n, 2, 2, 3))
