@@ -128,6 +128,8 @@ class P:
     # --- simulation --------------------------------------------------------
     SIM_TIME_S = Prop("simulation/sim-time-sec", Unit.S, _R, "simulation time")
     DT_S = Prop("simulation/dt", Unit.S, _R, "integration step")
+    RANDOM_SEED = Prop("simulation/randomseed", Unit.FLAG, _RW,
+                       "seed of the FDM's random numbers (its turbulence); a write reseeds")
     DO_SIMPLE_TRIM = Prop("simulation/do_simple_trim", Unit.FLAG, _W,
                           "write a trim mode (0 longitudinal, 1 full, ...) to trim now")
     TRIM_COMPLETED = Prop("simulation/trim-completed", Unit.FLAG, _R,
@@ -206,6 +208,14 @@ class P:
     RUDDER_CMD = Prop("fcs/rudder-cmd-norm", Unit.NORM, _RW, "rudder command, -1..1")
     THROTTLE_CMD = Prop("fcs/throttle-cmd-norm[{i}]", Unit.NORM, _RW,
                         "throttle command of engine i, 0..1")
+    PITCH_TRIM_CMD = Prop("fcs/pitch-trim-cmd-norm", Unit.NORM, _RW, "pitch trim (JSBSim's trim sets it)",
+                          required=False)
+    ROLL_TRIM_CMD = Prop("fcs/roll-trim-cmd-norm", Unit.NORM, _RW, "roll trim (JSBSim's trim sets it)",
+                         required=False)
+    YAW_TRIM_CMD = Prop("fcs/yaw-trim-cmd-norm", Unit.NORM, _RW, "yaw trim (JSBSim's trim sets it)",
+                        required=False)
+    GEAR_CMD = Prop("gear/gear-cmd-norm", Unit.NORM, _RW, "landing gear command, 0 up .. 1 down",
+                    required=False)
     MIXTURE_CMD = Prop("fcs/mixture-cmd-norm[{i}]", Unit.NORM, _RW,
                        "mixture command of engine i (piston engines)", required=False)
 
@@ -213,6 +223,8 @@ class P:
     THRUST_LBF = Prop("propulsion/engine[{i}]/thrust-lbs", Unit.LBF, _R, "thrust of engine i")
     FUEL_FLOW_LB_S = Prop("propulsion/engine[{i}]/fuel-flow-rate-pps", Unit.LB_S, _R,
                           "fuel flow of engine i", required=False)
+    MAGNETO_CMD = Prop("propulsion/magneto_cmd", Unit.FLAG, _RW,
+                       "magneto switch of the piston engines (3: both)", required=False)
     ENGINE_SET_RUNNING = Prop("propulsion/engine[{i}]/set-running", Unit.FLAG, _RW,
                               "1 starts engine i at once")
 
@@ -264,6 +276,7 @@ class P:
                         "initial height above JSBSim's sea-level radius (not geodetic)")
     IC_GEOD_ALT_FT = Prop("ic/geod-alt-ft", Unit.FT, _R,
                           "initial WGS-84 geodetic height (jsbsim 1.3.3 ignores writes: read only)")
+    IC_TERRAIN_FT = Prop("ic/terrain-elevation-ft", Unit.FT, _RW, "terrain elevation under the aircraft")
     IC_VTAS_FPS = Prop("ic/vt-fps", Unit.FT_S, _RW, "initial true airspeed")
     IC_PSI_RAD = Prop("ic/psi-true-rad", Unit.RAD, _RW, "initial true heading")
     IC_GAMMA_RAD = Prop("ic/gamma-rad", Unit.RAD, _RW, "initial flight-path angle")
@@ -287,6 +300,11 @@ PER_STEP_READ: tuple[Prop, ...] = (
     P.ALPHA_RAD, P.BETA_RAD, P.VTAS_FPS, P.VCAS_FPS, P.RHO_SLUG_FT3,
     P.F_WIND_Z_AERO_LBF, P.AILERON_CMD, P.ELEVATOR_CMD, P.RUDDER_CMD,
 )
+#: The initial condition of a fresh FDM is every one of these 0, written in this order (:mod:`.pool`):
+#: the velocity and the angles first, then the position, its height last.
+IC_FRESH_ORDER: tuple[Prop, ...] = (
+    P.IC_VTAS_FPS, P.IC_ALPHA_RAD, P.IC_BETA_RAD, P.IC_PHI_RAD, P.IC_THETA_RAD, P.IC_PSI_RAD, P.IC_GAMMA_RAD,
+    P.IC_TERRAIN_FT, P.IC_LAT_GEOD_RAD, P.IC_LON_RAD, P.IC_ALT_SL_FT)
 #: Geometry read once, for coupling defaults.
 GEOMETRY: tuple[Prop, ...] = (P.SPAN_FT, P.AREA_FT2, P.CHORD_FT)
 #: The wake's channels into a wake-aware model: effective wind (gusts) and rates.

@@ -16,14 +16,14 @@ so that a scenario's ambient wind stays in ``wind-*-fps`` (NOTES.md section 3).
 
 from __future__ import annotations
 
-from collections.abc import Sequence
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
 
 import numpy as np
 
 from jsbsim_wake.errors import InputError, RunFault
-from jsbsim_wake.jsbsim_io.loader import load_model
+from jsbsim_wake.jsbsim_io.loader import LoadedModel, load_model
 from jsbsim_wake.jsbsim_io.placement import set_ic_geodetic_height  # i11
 from jsbsim_wake.jsbsim_io.properties import P
 from jsbsim_wake.jsbsim_io.quiet import captured_fds
@@ -70,7 +70,8 @@ class CoSimulation:
                  dt_s: float = DEFAULT_DT_S, wake: bool = True, verbose: bool = False,
                  filament_length_m: float | None = None, aircraft_dir: Path | str | None = None,
                  wake_mode: WakeMode = WakeMode.STRAIGHT,
-                 path_config: PathWakeConfig | None = None) -> None:
+                 path_config: PathWakeConfig | None = None,
+                 load: Callable[..., LoadedModel] = load_model) -> None:
         if len(setups) < 2:
             raise InputError("aircraft: a co-simulation needs at least two aircraft")
         names = [s.name for s in setups]
@@ -83,8 +84,8 @@ class CoSimulation:
         self.R_ned0_from_ecef = R_ned_from_ecef(origin_lat_rad, origin_lon_rad)
         self.vehicles: list[Vehicle] = []
         for s in setups:
-            self.vehicles.append(Vehicle(s.name, load_model(s.model, user_dir=aircraft_dir, dt_s=dt_s,
-                                                            verbose=verbose)))
+            self.vehicles.append(Vehicle(s.name, load(s.model, user_dir=aircraft_dir, dt_s=dt_s,
+                                                      verbose=verbose)))
         self.setups = tuple(setups)
         self._verbose = verbose
         n = len(setups)
@@ -146,13 +147,13 @@ class CoSimulation:
                     fdm[P.ENGINE_SET_RUNNING.at(i).name] = 1
                     fdm[P.THROTTLE_CMD.at(i).name] = 0.6
                 pm = fdm.get_property_manager()
-                if pm.hasNode("gear/gear-cmd-norm"):
-                    fdm["gear/gear-cmd-norm"] = 0.0     # cruise configuration (the gains are tuned gear-up)
-                if pm.hasNode("propulsion/magneto_cmd"):
-                    fdm["propulsion/magneto_cmd"] = 3
+                if pm.hasNode(P.GEAR_CMD.name):
+                    fdm[P.GEAR_CMD.name] = 0.0     # cruise configuration (the gains are tuned gear-up)
+                if pm.hasNode(P.MAGNETO_CMD.name):
+                    fdm[P.MAGNETO_CMD.name] = 3
                 for i in range(v.n_engines):
-                    if pm.hasNode(f"fcs/mixture-cmd-norm[{i}]"):
-                        fdm[f"fcs/mixture-cmd-norm[{i}]"] = 1.0
+                    if pm.hasNode(P.MIXTURE_CMD.at(i).name):
+                        fdm[P.MIXTURE_CMD.at(i).name] = 1.0
                 for prop, w in zip((P.WIND_NORTH_FPS, P.WIND_EAST_FPS, P.WIND_DOWN_FPS), wind_fps):
                     fdm[prop.name] = w
                 fdm.run()
@@ -186,7 +187,7 @@ class CoSimulation:
         for i, v in enumerate(self.vehicles):
             fdm = v.fdm
             if seed is not None:
-                fdm["simulation/randomseed"] = seed + i
+                fdm[P.RANDOM_SEED.name] = seed + i
             fdm[P.TURB_TYPE.name] = type_code
             fdm[P.TURB_SEVERITY.name] = severity
             fdm[P.TURB_WIND_20FT_FPS.name] = wind_20ft_mps * FT_PER_M

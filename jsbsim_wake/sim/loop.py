@@ -36,7 +36,7 @@ import numpy as np
 from jsbsim_wake.control import load_gains
 from jsbsim_wake.control.trim import capture_trim
 from jsbsim_wake.errors import InputError, RunFault, WakeError
-from jsbsim_wake.jsbsim_io.loader import find_model
+from jsbsim_wake.jsbsim_io.loader import find_model, load_model
 from jsbsim_wake.jsbsim_io.properties import P
 from jsbsim_wake.mavlink.params import ParamChange
 from jsbsim_wake.record.metadata import LogLevel
@@ -146,6 +146,7 @@ class StepLoop:
     # --------------------------------------------------------------- set-up
     def _build(self) -> None:
         sc = self.scenario
+        pool = self.options.fdm_pool
         by_name = {a.name: a for a in sc.aircraft}
         lead = next(a for a in sc.aircraft if a.role is Role.LEADER)
         alt0 = lead.altitude_m if lead.altitude_m is not None else sc.origin_alt_m
@@ -157,7 +158,8 @@ class StepLoop:
                                 origin_lon_rad=sc.origin_lon_rad, origin_alt_m=sc.origin_alt_m,
                                 dt_s=sc.dt_s, wake=self.options.wake, verbose=self.options.verbose,
                                 wake_mode=sc.wake, path_config=sc.wake_path,
-                                aircraft_dir=sc.aircraft_dir)
+                                aircraft_dir=sc.aircraft_dir,
+                                load=load_model if pool is None else pool.acquire)
         # metres per span of each aircraft: the override, else the model's metrics
         spans = {a.name: a.geometry.get("span_m", P.SPAN_FT.to_si(v.fdm[P.SPAN_FT.name]))
                  for a, v in zip(sc.aircraft, self.sim.vehicles)}
@@ -533,6 +535,10 @@ class StepLoop:
         elif self._live_process is not None:
             self._live_process.close()
         self.reason, self.ok = reason, ok
+        pool = self.options.fdm_pool
+        if pool is not None:      # a clean run's FDMs fly again; a faulted run's are dropped
+            for v in self.sim.vehicles:
+                (pool.release if ok else pool.discard)(v.model)
         self.summary = summarise(
             scenario=self.scenario.name, reason=reason, ok=ok, wall_time_s=time.perf_counter() - self._wall0,
             dt_s=dt, history=self.history, names=self.sim.telemetry.names, solo=getattr(self, "solo", {}),

@@ -28,6 +28,8 @@ class RunOptions:
     speed: float | None = None          #: wall-clock pacing factor; None: as fast as possible
     live: object | None = None          #: jsbsim_wake.live.LiveConfig: serve the run live in Foxglove
     verbose: bool = False
+    #: jsbsim_wake.jsbsim_io.pool.FdmPool: take the FDMs from it and give them back after a clean run
+    fdm_pool: object | None = None
 
 
 def model_text(sc: Scenario, opts: RunOptions) -> str:
