@@ -8,8 +8,9 @@ model folder that a scenario's aircraft resolve to in the user's
 everything beside it: ``Engines/``, ``Systems/``, included XML).  Models
 found in the installed JSBSim data are not carried: every worker has JSBSim.
 
-On the worker, :func:`materialised` writes the files into a temporary folder
-that the run uses as its ``aircraft_dir`` and removes it afterwards.  JSBSim
+On the worker, :class:`ModelFolders` writes the files into a temporary folder
+(once per distinct set, kept until the process exits) that the run uses as
+its ``aircraft_dir``.  JSBSim
 resolves engines and systems from the model folder first and then from its
 own data, so the folder is all a run can refer to (see
 :mod:`jsbsim_wake.jsbsim_io.loader`).
@@ -21,11 +22,11 @@ Hidden entries (names starting with ``.``) are skipped.
 
 from __future__ import annotations
 
+import atexit
 import hashlib
 import os
+import shutil
 import tempfile
-from collections.abc import Iterator
-from contextlib import contextmanager
 from dataclasses import dataclass
 from pathlib import Path, PurePosixPath
 
@@ -111,16 +112,39 @@ def _bundle(files: list[tuple[str, bytes]]) -> ModelFiles:
     return ModelFiles(tuple(files), h.hexdigest())
 
 
-@contextmanager
-def materialised(models: ModelFiles) -> Iterator[Path]:
-    """A temporary aircraft folder holding ``models`` (removed on exit)."""
-    with tempfile.TemporaryDirectory(prefix="jsbsim_wake_models_") as tmp:
-        root = Path(tmp)
-        for name, data in models.files:
-            rel = PurePosixPath(name)
-            if rel.is_absolute() or ".." in rel.parts:   # never write outside the folder
-                raise InputError(f"model file {name!r}: not a relative path inside a model folder")
-            path = root.joinpath(*rel.parts)
-            path.parent.mkdir(parents=True, exist_ok=True)
-            path.write_bytes(data)
-        yield root
+class ModelFolders:
+    """The carried models on this process's disk: one folder per distinct set (by digest).
+
+    A folder is written the first time its set arrives and kept, unchanged,
+    for the life of the process (removed at exit), so that every later run of
+    the set loads the same files: the loader's staged copies and the FDM pool
+    (:mod:`jsbsim_wake.jsbsim_io.pool`) then serve it without reading the
+    files again.
+    """
+
+    def __init__(self) -> None:
+        self._root: Path | None = None
+        self._folders: dict[str, Path] = {}
+
+    def folder(self, models: ModelFiles) -> Path:
+        """The aircraft folder holding ``models``."""
+        hit = self._folders.get(models.digest)
+        if hit is not None and hit.is_dir():
+            return hit
+        if self._root is None or not self._root.is_dir():
+            self._root = Path(tempfile.mkdtemp(prefix="jsbsim_wake_models_"))
+            atexit.register(shutil.rmtree, self._root, True)
+        root = Path(tempfile.mkdtemp(dir=self._root))
+        try:
+            for name, data in models.files:
+                rel = PurePosixPath(name)
+                if rel.is_absolute() or ".." in rel.parts:   # never write outside the folder
+                    raise InputError(f"model file {name!r}: not a relative path inside a model folder")
+                path = root.joinpath(*rel.parts)
+                path.parent.mkdir(parents=True, exist_ok=True)
+                path.write_bytes(data)
+        except BaseException:
+            shutil.rmtree(root, ignore_errors=True)
+            raise
+        self._folders[models.digest] = root
+        return root

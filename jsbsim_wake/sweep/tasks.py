@@ -7,7 +7,10 @@ runner stopped early (divergence, trim failure) is a row with status
 ``diverged`` and its reason, with the metrics of what was simulated.
 
 A run reads its models from the files carried in its task
-(:mod:`jsbsim_wake.sweep.models`), so a worker needs only the package.  With
+(:mod:`jsbsim_wake.sweep.models`), so a worker needs only the package.  Each
+process writes a set of carried models to disk once and keeps the FDMs of
+its clean runs for the next run of the same models (reset, not reloaded:
+:mod:`jsbsim_wake.jsbsim_io.pool`).  With
 ``keep = "mcap"`` the run records into a temporary file on the worker and its
 bytes come back in the :class:`BatchResult`; the client writes them under its
 ``--out`` folder.  A recording larger than :data:`MAX_RECORDING_BYTES` is not
@@ -103,14 +106,42 @@ def _scenario(job: DynamicRun, aircraft_dir: Path | None):
     return parse_scenario(doc, name=job.scenario_name, source_text=text)
 
 
-def _simulate(run: RunSpec, job: DynamicRun, aircraft_dir: Path | None, metrics: tuple[MetricSpec, ...],
+class _ProcessCache:
+    """What a worker process keeps from one run to the next: the carried models on disk and the FDMs.
+
+    Built on first use, one per process (each Dask worker, or the client in
+    serial mode).  A run on a reused FDM equals the run on a fresh one bit
+    for bit (:mod:`jsbsim_wake.jsbsim_io.pool`), so the table does not
+    depend on which worker ran what after what.
+    """
+
+    def __init__(self) -> None:
+        from jsbsim_wake.jsbsim_io.pool import FdmPool
+        from jsbsim_wake.sweep.models import ModelFolders
+
+        self.fdms = FdmPool()
+        self.models = ModelFolders()
+
+
+_CACHE: _ProcessCache | None = None
+
+
+def _process_cache() -> _ProcessCache:
+    global _CACHE
+    if _CACHE is None:
+        _CACHE = _ProcessCache()
+    return _CACHE
+
+
+def _simulate(run: RunSpec, job: DynamicRun, metrics: tuple[MetricSpec, ...],
               out: Path | None, record_rate_hz: float | None, row: Row) -> None:
     from jsbsim_wake.sim.run import RunOptions, Runner
 
-    scenario = _scenario(job, aircraft_dir)
+    cache = _process_cache()
+    scenario = _scenario(job, None if job.models is None else cache.models.folder(job.models))
     runner = Runner(scenario, RunOptions(duration_s=job.duration_s, wake=job.wake_coupling,
                                          out_path=out, record_rate_hz=record_rate_hz,
-                                         history_columns=history_columns(metrics)))
+                                         history_columns=history_columns(metrics), fdm_pool=cache.fdms))
     summary = runner.run()
     samples = Samples(runner.history, tuple(runner.sim.telemetry.names),
                       {n: tuple(s.phase_names) for n, s in runner.trailer_scripts.items()},
@@ -129,8 +160,6 @@ def _simulate(run: RunSpec, job: DynamicRun, aircraft_dir: Path | None, metrics:
 def run_dynamic(run: RunSpec, metrics: tuple[MetricSpec, ...], record: bool,
                 record_rate_hz: float | None) -> tuple[Row, bytes | None]:
     """One dynamic run: its row, and its recording's bytes (``record``; also a partial one)."""
-    from jsbsim_wake.sweep.models import materialised
-
     row = _base_row(run)
     row.update({m.name: math.nan for m in metrics})
     recording = None
@@ -138,12 +167,7 @@ def run_dynamic(run: RunSpec, metrics: tuple[MetricSpec, ...], record: bool,
     with tempfile.TemporaryDirectory(prefix="jsbsim_wake_run_") as tmp:
         out = Path(tmp) / f"{run.key}.mcap" if record else None
         try:
-            job: DynamicRun = run.payload
-            if job.models is None:
-                _simulate(run, job, None, metrics, out, record_rate_hz, row)
-            else:
-                with materialised(job.models) as folder:
-                    _simulate(run, job, folder, metrics, out, record_rate_hz, row)
+            _simulate(run, run.payload, metrics, out, record_rate_hz, row)
         except Exception as exc:  # one failing run never stops the sweep
             row["error"] = _error_text(exc)
         if out is not None and out.is_file():
