@@ -174,3 +174,17 @@ def test_diverged_and_failed_runs_do_not_stop_the_sweep(tmp_path):
     os.rmdir(out / "runs" / f"{spec.runs[2].key}.mcap")
     again = run_sweep(spec, ExecOptions(out_dir=out, workers=0))
     assert again.n_skipped == 2 and again.counts == {"completed": 2, "diverged": 1}
+
+
+def test_the_local_clusters_workers_run_without_the_dashboards_samplers(tmp_path):
+    """The profiler and monitors that serve Dask's dashboard are off (or slow) in our local workers."""
+    import dask
+
+    from jsbsim_wake.sweep.executor import LOCAL_WORKER_CONFIG, _batches, _dask_client
+
+    spec = load_sweep("paper-static")
+    batch = next(_batches(spec, list(spec.runs[:1])))
+    with _dask_client(ExecOptions(out_dir=tmp_path, workers=1), batch) as (client, n_workers):
+        got = client.run(lambda: {k: dask.config.get(k) for k in LOCAL_WORKER_CONFIG})
+    assert n_workers == 1 and list(got.values()) == [LOCAL_WORKER_CONFIG]
+    assert LOCAL_WORKER_CONFIG["distributed.worker.profile.enabled"] is False
