@@ -11,6 +11,8 @@ def run(args: argparse.Namespace) -> int:
         return _coupling(args)
     if args.scaling:
         return _scaling(args)
+    if args.sweep is not None:
+        return _sweep(args)
     if args.turbulence:
         from jsbsim_wake.bench import turbulence as tb
         r = tb.run(repeats=args.repeats)
@@ -60,6 +62,30 @@ def _scaling(args: argparse.Namespace) -> int:
     return 0
 
 
+def _sweep(args: argparse.Namespace) -> int:
+    from jsbsim_wake.bench import sweep as sb
+    from jsbsim_wake.errors import InputError
+    from jsbsim_wake.sweep import load_sweep
+
+    load_sweep(args.sweep)            # a wrong name is one line, before anything runs
+    if args.repeats < 1:
+        raise InputError(f"--repeats: must be >= 1, got {args.repeats}")
+    r = sb.run(args.sweep, repeats=args.repeats)
+    if args.json:
+        print(json.dumps({"sweep": r.as_dict()}, indent=2))
+        return 0
+    print(f"`jsbsim-wake sweep {r.sweep}` ({r.n_runs} runs), whole command, median of {args.repeats} "
+          "interleaved repeats")
+    for w, t in zip(r.workers, r.wall_s):
+        label = "serial (--workers 0)" if w == 0 else f"{w} local worker{'s' if w > 1 else ''}"
+        print(f"  {label:<22}{t:8.2f} s   {r.n_runs / t:6.2f} runs/s")
+    if 1 in r.workers and 2 in r.workers:
+        print(f"  speed-up of 2 workers over 1: {r.speedup(2, 1):.2f}x")
+    if 0 in r.workers and 2 in r.workers:
+        print(f"  speed-up of 2 workers over the serial run: {r.speedup(2, 0):.2f}x")
+    return 0
+
+
 def _coupling(args: argparse.Namespace) -> int:
     from jsbsim_wake.bench import coupling as cb
     rows = cb.run(repeats=args.repeats, accuracy=not args.no_accuracy)
@@ -88,6 +114,9 @@ def register(sub: argparse._SubParsersAction) -> None:
     p.add_argument("--coupling", action="store_true", help="benchmark the coupling core per vortex model")
     p.add_argument("--scaling", action="store_true",
                    help="the step loop for 2, 4 and 8 aircraft (wake and recording on)")
+    p.add_argument("--sweep", nargs="?", const="formation-map", default=None, metavar="SWEEP",
+                   help="time a whole sweep command serially and on 1 and 2 local workers "
+                        "(default formation-map; --repeats defaults to 7: try 3)")
     p.add_argument("--turbulence", action="store_true",
                    help="benchmark the shared turbulence field (generation, memory, per-aircraft step)")
     p.add_argument("--scenario", default="refueling", help="scenario of the co-simulation bench")
