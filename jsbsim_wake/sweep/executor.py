@@ -17,9 +17,11 @@ Recordings (``keep = "mcap"``) are written by this process under
 
 from __future__ import annotations
 
+import importlib.util
 import logging
 import os
 import sys
+import threading
 import time
 from collections import Counter
 from collections.abc import Iterator
@@ -151,8 +153,14 @@ def _run_serial(batches: list[Batch], sink: _Sink) -> None:
 
 
 @contextmanager
-def _dask_client(options: ExecOptions, first: Batch) -> Iterator[tuple[Any, int]]:
-    """(client, number of workers) of a checked and warmed-up cluster; closed on exit."""
+def _dask_client(options: ExecOptions, first: Batch,
+                 closing: list[threading.Thread] | None = None) -> Iterator[tuple[Any, int]]:
+    """(client, number of workers) of a checked and warmed-up cluster; closed on exit.
+
+    With ``closing``, a clean exit closes the client and the local cluster in
+    a thread appended to it (join it: stopping the workers then overlaps the
+    writing of the tables and plots); an exception closes them at once.
+    """
     from dask.distributed import Client, LocalCluster
 
     from jsbsim_wake.sweep.cluster import check_workers, connect, warm_workers
@@ -170,14 +178,23 @@ def _dask_client(options: ExecOptions, first: Batch) -> Iterator[tuple[Any, int]
                                    silence_logs=logging.CRITICAL)
         client = Client(cluster)
         where = "local cluster"
+    def close() -> None:
+        client.close()
+        if cluster is not None:
+            cluster.close()
+
     try:
         n_workers = check_workers(client, where, options.worker_wait_s)
         warm_workers(client, first)
         yield client, n_workers
-    finally:
-        client.close()
-        if cluster is not None:
-            cluster.close()
+    except BaseException:
+        close()
+        raise
+    if closing is None:
+        close()
+    else:
+        closing.append(threading.Thread(target=close, name="jsbsim-wake-cluster-close"))
+        closing[-1].start()
 
 
 def _run_dask(client, batches: list[Batch], sink: _Sink) -> None:
@@ -230,9 +247,8 @@ def run_sweep(spec: SweepSpec, options: ExecOptions) -> SweepResult:
     out_dir = Path(options.out_dir)
     if out_dir.exists() and not out_dir.is_dir():
         raise InputError(f"--out: {str(out_dir)!r} exists and is not a directory")
-    if spec.plots:
-        from jsbsim_wake.sweep.plot import require_pyplot
-        require_pyplot()
+    if spec.plots and importlib.util.find_spec("matplotlib") is None:   # imported when the plots are drawn
+        raise InputError("matplotlib: not installed (pip install 'jsbsim-wake[plot]')")
     runs = list(spec.runs[:options.limit] if options.limit else spec.runs)
     wall0 = time.perf_counter()
     journal = Journal(out_dir)
@@ -241,6 +257,7 @@ def run_sweep(spec: SweepSpec, options: ExecOptions) -> SweepResult:
     todo = list({r.key: r for r in reversed(runs) if r.key not in finished}.values())[::-1]
     batches = list(_batches(spec, todo))
     n_workers = 0
+    closing: list[threading.Thread] = []
     # the output folder is made only once the cluster is known to work: a bad address or
     # cluster leaves nothing behind
     with _progress_bar(len(todo), options.progress, spec.name) as bar:
@@ -251,14 +268,18 @@ def run_sweep(spec: SweepSpec, options: ExecOptions) -> SweepResult:
             _prepare_out(spec, out_dir)
             _run_serial(batches, sink)
         else:
-            with _dask_client(options, batches[0]) as (client, n_workers):
+            with _dask_client(options, batches[0], closing) as (client, n_workers):
                 _prepare_out(spec, out_dir)
                 _run_dask(client, batches, sink)
-    columns = table_columns(spec, runs, journal.read())
-    files = write_tables(columns, out_dir)
-    if spec.plots:
-        from jsbsim_wake.sweep.plot import write_heatmaps
-        files += write_heatmaps(spec, columns, out_dir)
+    try:             # the workers stop meanwhile
+        columns = table_columns(spec, runs, journal.read())
+        files = write_tables(columns, out_dir)
+        if spec.plots:
+            from jsbsim_wake.sweep.plot import write_heatmaps
+            files += write_heatmaps(spec, columns, out_dir)
+    finally:
+        for thread in closing:
+            thread.join()
     counts = dict(Counter(columns["status"]))
     return SweepResult(spec, out_dir, len(runs), sum(r.key in finished for r in runs), counts,
                        time.perf_counter() - wall0, tuple(files), columns, len(todo), n_workers)
