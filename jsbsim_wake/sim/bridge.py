@@ -21,7 +21,7 @@ from enum import IntEnum
 import numpy as np
 from numba import njit
 
-from jsbsim_wake.physics.coupling import DIAG, DIAG_SIZE, GEN, GEN_STATE_SIZE, OUT, OUT_SIZE, RX, evaluate
+from jsbsim_wake.physics.coupling import DIAG_SIZE, GEN, GEN_STATE_SIZE, OUT, OUT_SIZE, RX, evaluate
 from jsbsim_wake.physics.frames import (R_b_from_ned, euler_from_R_b_from_ned, matmul3, matmul3_T,
                                         matTvec3, matvec3)
 from jsbsim_wake.physics.geodesy import R_ned_from_ecef
@@ -100,18 +100,21 @@ def bridge_step(raw, origin_ecef_m, R_ned0_from_ecef, tips_b, effective_span_m, 
         rho = raw[k, RAW.RHO_SLUG_FT3] * KG_M3_PER_SLUG_FT3
         lift = raw[k, RAW.LIFT_LBF] * N_PER_LBF
         gamma[k] = lift / (rho * V * effective_span_m[k]) if V > 0.0 and rho > 0.0 else 0.0
-    out = np.empty(OUT_SIZE)
-    diag = np.empty((1, DIAG_SIZE))
+    # every generator ahead of a receiver in one evaluate() call: its sample lines, and the averaging of
+    # the integrals over them, are computed once per receiver, not once per pair
+    acc = np.empty(OUT_SIZE)
+    diag = np.empty((n, DIAG_SIZE))
     rx_state = np.zeros(RX_STATE_SIZE)
-    gen_state = np.empty((1, GEN_STATE_SIZE))
-    gen_tips = np.empty((1, 2, 3))
+    gen_state = np.empty((n, GEN_STATE_SIZE))
+    gen_tips = np.empty((n, 2, 3))
+    gen_of = np.empty(n, dtype=np.int64)
     x_w_b = np.empty(3)
     for i in range(n):
         R_bi = R_b_from_ned(raw[i, RAW.PHI_RAD], raw[i, RAW.THETA_RAD], raw[i, RAW.PSI_RAD])
-        acc = np.zeros(OUT_SIZE)
         rx_state[RX.PHI_RAD] = raw[i, RAW.PHI_RAD]
         rx_state[RX.THETA_RAD] = raw[i, RAW.THETA_RAD]
         rx_state[RX.PSI_RAD] = raw[i, RAW.PSI_RAD]
+        n_gen = 0
         for k in range(n):
             for c in range(N_PAIR):
                 tel_pairs[i, k, c] = np.nan
@@ -130,23 +133,30 @@ def bridge_step(raw, origin_ecef_m, R_ned0_from_ecef, tips_b, effective_span_m, 
             if V_k <= 0.0 or rel[0] * x_w[0] + rel[1] * x_w[1] + rel[2] * x_w[2] <= 0.0:
                 continue
             phi, theta, psi = euler_from_R_b_from_ned(R_bk_in_ned_i)
-            gen_state[0, GEN.N_M] = rel[0]
-            gen_state[0, GEN.E_M] = rel[1]
-            gen_state[0, GEN.D_M] = rel[2]
-            gen_state[0, GEN.PHI_RAD] = phi
-            gen_state[0, GEN.THETA_RAD] = theta
-            gen_state[0, GEN.PSI_RAD] = psi
-            gen_state[0, GEN.ALPHA_RAD] = raw[k, RAW.ALPHA_RAD]
-            gen_state[0, GEN.BETA_RAD] = raw[k, RAW.BETA_RAD]
-            gen_state[0, GEN.AIRSPEED_MPS] = V_k
-            gen_state[0, GEN.GAMMA_M2_S] = gamma[k]
-            gen_tips[0] = tips_b[k]
+            g = gen_state[n_gen]
+            g[GEN.N_M] = rel[0]
+            g[GEN.E_M] = rel[1]
+            g[GEN.D_M] = rel[2]
+            g[GEN.PHI_RAD] = phi
+            g[GEN.THETA_RAD] = theta
+            g[GEN.PSI_RAD] = psi
+            g[GEN.ALPHA_RAD] = raw[k, RAW.ALPHA_RAD]
+            g[GEN.BETA_RAD] = raw[k, RAW.BETA_RAD]
+            g[GEN.AIRSPEED_MPS] = V_k
+            g[GEN.GAMMA_M2_S] = gamma[k]
+            gen_tips[n_gen] = tips_b[k]
+            gen_of[n_gen] = k
+            n_gen += 1
+        if n_gen == 0:
+            acc[:] = 0.0
+        else:
+            # contributions superpose (a generator with tau <= 0 adds nothing inside evaluate)
             evaluate(rx_state, segments_b[i], w_alpha[i], w_beta[i], lengths_m[i], rate_terms,
-                     model_code, core_coefficient, viscosity_m2_s, gen_state, gen_tips, out, diag)
-            if diag[0, DIAG.TAU_S] > 0.0:
-                acc += out
-            for c in range(N_PAIR):
-                tel_pairs[i, k, c] = diag[0, c]
+                     model_code, core_coefficient, viscosity_m2_s, gen_state[:n_gen], gen_tips[:n_gen], acc,
+                     diag[:n_gen])
+            for g_row in range(n_gen):
+                for c in range(N_PAIR):
+                    tel_pairs[i, gen_of[g_row], c] = diag[g_row, c]
         wind_ned = matTvec3(R_bi, acc[OUT.WIND_BX_MPS:OUT.WIND_BZ_MPS + 1])
         for j in range(3):
             gust_ned_fps[i, j] = wind_ned[j] * FT_PER_M
