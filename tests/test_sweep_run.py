@@ -186,5 +186,8 @@ def test_the_local_clusters_workers_run_without_the_dashboards_samplers(tmp_path
     batch = next(_batches(spec, list(spec.runs[:1])))
     with _dask_client(ExecOptions(out_dir=tmp_path, workers=1), batch) as (client, n_workers):
         got = client.run(lambda: {k: dask.config.get(k) for k in LOCAL_WORKER_CONFIG})
+        # warmed up (the coupling kernels loaded) without numba's BLAS probe importing scipy.linalg
+        linalg = client.run(lambda: ("numba.np.arraymath" in sys.modules, "scipy.linalg" in sys.modules))
     assert n_workers == 1 and list(got.values()) == [LOCAL_WORKER_CONFIG]
+    assert list(linalg.values()) == [(True, False)]
     assert LOCAL_WORKER_CONFIG["distributed.worker.profile.enabled"] is False

@@ -185,6 +185,7 @@ def run_dynamic(run: RunSpec, metrics: tuple[MetricSpec, ...], record: bool,
 
 def execute(batch: Batch) -> BatchResult:
     """Evaluate every run of ``batch`` (the function the workers are given)."""
+    _defer_scipy_linalg()
     if batch.kind is SweepKind.STATIC:
         return BatchResult([run_static(r, batch.static_metrics) for r in batch.runs])
     result = BatchResult([])
@@ -196,6 +197,14 @@ def execute(batch: Batch) -> BatchResult:
     return result
 
 
+def _defer_scipy_linalg() -> None:
+    """A worker process is not started by our command line: keep numba's BLAS probe from importing
+    scipy.linalg here too (:mod:`jsbsim_wake.startup`; about 0.3 s per worker)."""
+    from jsbsim_wake.startup import defer_scipy_linalg
+
+    defer_scipy_linalg()
+
+
 def warm_up(batch: Batch) -> float:
     """Run the first run of ``batch`` for :data:`WARM_UP_S` and discard it; returns the wall time (s).
 
@@ -203,6 +212,7 @@ def warm_up(batch: Batch) -> float:
     once in this process, so that the first real run is timed like the others.
     """
     t0 = time.perf_counter()
+    _defer_scipy_linalg()
     run = batch.runs[0]
     if batch.kind is SweepKind.STATIC:
         run_static(run, batch.static_metrics)
