@@ -76,10 +76,17 @@ class WriterProcess:
     Its start-up then overlaps whatever the engine does before it can open
     the recorder (imports, loading and trimming the FDMs).  Hand it to
     :meth:`Recorder.open` once; :meth:`close` stops it unused (idempotent).
+
+    ``process``: an idle writer that served a recording before (from a
+    :class:`WriterPool`) instead of a new one.  ``give_back``: where the
+    recorder returns the process once the writer has confirmed the file;
+    the writer then waits for the next recording instead of exiting.
     """
 
-    def __init__(self) -> None:
-        self._process: subprocess.Popen | None = start_writer()
+    def __init__(self, process: subprocess.Popen | None = None,
+                 give_back: Callable[[subprocess.Popen], None] | None = None) -> None:
+        self._process: subprocess.Popen | None = start_writer() if process is None else process
+        self.give_back = give_back
 
     @property
     def pid(self) -> int | None:
@@ -94,9 +101,13 @@ class WriterProcess:
         return process
 
     def close(self) -> None:
-        """Stop the process if it was not used (it exits at the end of its input)."""
+        """Stop the process if it was not used (a pool's goes back to the pool, still unused)."""
         if self._process is not None:
-            stop_unused(self.take())
+            process = self.take()
+            if self.give_back is not None and process.poll() is None:
+                self.give_back(process)
+            else:
+                stop_unused(process)
 
     def __enter__(self) -> "WriterProcess":
         return self
@@ -135,6 +146,42 @@ class EarlyWriter:
 
     def __exit__(self, *exc: object) -> None:
         self.close()
+
+
+class WriterPool:
+    """A writer factory that keeps the writer process of every confirmed recording for the next one.
+
+    For a process that records many runs one after the other (a sweep
+    worker with ``keep = "mcap"``): a writer starts once (0.5-0.9 s) instead
+    of once per run.  A writer that failed or died is not kept.  Not
+    thread-safe; :meth:`close` ends the idle writers (they exit at the end
+    of their input, as they do when this process ends).
+    """
+
+    def __init__(self) -> None:
+        self._idle: list[subprocess.Popen] = []
+        self.started = 0      #: writer processes started
+        self.reused = 0       #: recordings served by a writer that served one before
+
+    def __call__(self) -> WriterProcess:
+        while self._idle:
+            process = self._idle.pop()
+            if process.poll() is None:
+                self.reused += 1
+                return WriterProcess(process, give_back=self._idle.append)
+            close_pipes(process)
+        self.started += 1
+        return WriterProcess(give_back=self._idle.append)
+
+    def close(self) -> None:
+        while self._idle:
+            process = self._idle.pop()
+            close_pipes(process)
+            try:
+                process.wait(timeout=5.0)
+            except subprocess.TimeoutExpired:
+                process.kill()
+                process.wait()
 
 
 def writer_main() -> None:

@@ -36,6 +36,7 @@ import os
 import re
 import subprocess
 import time
+from collections.abc import Callable
 from pathlib import Path
 from types import TracebackType
 
@@ -138,6 +139,7 @@ class Recorder:
         self._row = 0
         self._events: list[tuple[float, int, str]] = []
         self._finished = False
+        self._give_back: Callable[[subprocess.Popen], None] | None = None   # see WriterProcess.give_back
         self._ready_pending = True  # the writer's READY (or ERROR) line has not been read yet
         self._fault: str | None = None  # set once the writer has said it cannot write the file
 
@@ -208,8 +210,12 @@ class Recorder:
                 "world_frame": "world = ENU at the VL origin (x east, y north, z up); <name> = body FRD",
             },
         }
+        give_back = None if writer is None else writer.give_back
+        if give_back is not None:
+            hello["serve_more"] = True      # after this file the writer waits for the next one
         process = start_writer() if writer is None else writer.take()
         recorder = cls(path, process, telemetry, every, rows_per_block, max_queued_blocks)
+        recorder._give_back = give_back
         recorder._enlarge_pipe()
         # The pipe holds the HELLO frame until the writer reads it; its READY is read at the first reply.
         try:
@@ -423,7 +429,15 @@ class Recorder:
             return b""
 
     def _release(self, confirmed: bool) -> None:
-        """Let the writer go: after its DONE it exits by itself (not waited for), else it is reaped now."""
+        """Let the writer go: after its DONE it exits by itself (not waited for), else it is reaped now.
+
+        A confirmed writer that serves more recordings goes back to its pool instead.
+        """
+        if confirmed and self._give_back is not None and self._process.poll() is None:
+            os.set_blocking(self._fd, True)
+            process, self._process = self._process, None
+            self._give_back(process)
+            return
         close_pipes(self._process)
         if confirmed:
             self._process.poll()

@@ -149,11 +149,12 @@ def _as_block(records: list[tuple[int, int, bytes]]) -> EncodedBlock:
     )
 
 
-def _drain(stream: BinaryIO, frames: queue.Queue) -> None:
+def _drain(stream: BinaryIO, frames: queue.Queue, more: bool) -> None:
+    """Move frames from ``stream`` to ``frames`` until EOF (or, unless ``more``, the first FINISH)."""
     while True:
         frame = read_frame(stream)
         frames.put(frame)
-        if frame is None or frame[0] is Frame.FINISH:
+        if frame is None or (frame[0] is Frame.FINISH and not more):
             return
 
 
@@ -162,44 +163,61 @@ def _one_line(exc: BaseException) -> str:
 
 
 def serve(stdin: BinaryIO, reply_fd: int) -> int:
-    """Serve one run: HELLO, then BLOCK/EVENTS/SYNC frames, then FINISH or EOF."""
+    """Serve runs: HELLO, then BLOCK/EVENTS/SYNC frames, then FINISH or EOF.
+
+    After FINISH of a run whose HELLO asked for ``serve_more`` the writer
+    waits for the next HELLO (a :class:`~jsbsim_wake.record.process.WriterPool`);
+    EOF while it waits ends it normally.
+    """
 
     def reply(line: bytes) -> None:
         os.write(reply_fd, line + b"\n")
 
     # A writer may be started long before its run is known (WriterProcess): get the kernel ready meanwhile.
     blockfmt.load_kernel()
-    first = read_frame(stdin)
-    if first is None or first[0] is not Frame.HELLO:
-        return 1
-    hello = json.loads(first[1])
-    try:
-        stream = open(hello["path"], "wb")
-    except OSError as exc:
-        reply(Reply.ERROR + b" " + _one_line(exc).encode())
-        return 2
-    with stream:  # closed by McapRun.finish on the way out, or here on an error
-        run = McapRun(stream, hello)
-        reply(Reply.READY)
-        frames: queue.Queue = queue.Queue(maxsize=QUEUE_BLOCKS)
-        threading.Thread(target=_drain, args=(stdin, frames), daemon=True).start()
-        while True:
-            frame = frames.get()
-            if frame is None:
-                run.finish(LOST_PARENT_REASON, complete=False)
-                return 0
-            kind, payload = frame
-            if kind is Frame.BLOCK:
-                run.write_block(payload)
-            elif kind is Frame.EVENTS:
-                run.write_events(payload)
-            elif kind is Frame.SYNC:
-                run.flush()
-                reply(Reply.SYNCED)
-            elif kind is Frame.FINISH:
-                run.finish(payload.decode(), complete=True)
-                reply(Reply.DONE)
-                return 0
+    frames: queue.Queue = queue.Queue(maxsize=QUEUE_BLOCKS)
+    drain: threading.Thread | None = None
+    served = 0
+    while True:
+        if drain is None:
+            first = read_frame(stdin)
+        else:
+            first = frames.get()
+        if first is None or first[0] is not Frame.HELLO:
+            return 0 if served else 1
+        hello = json.loads(first[1])
+        more = bool(hello.get("serve_more", False))
+        try:
+            stream = open(hello["path"], "wb")
+        except OSError as exc:
+            reply(Reply.ERROR + b" " + _one_line(exc).encode())
+            return 2          # the recorder does not give a writer that failed back to its pool
+        with stream:  # closed by McapRun.finish on the way out, or here on an error
+            run = McapRun(stream, hello)
+            reply(Reply.READY)
+            if drain is None:
+                drain = threading.Thread(target=_drain, args=(stdin, frames, more), daemon=True)
+                drain.start()
+            while True:
+                frame = frames.get()
+                if frame is None:
+                    run.finish(LOST_PARENT_REASON, complete=False)
+                    return 0
+                kind, payload = frame
+                if kind is Frame.BLOCK:
+                    run.write_block(payload)
+                elif kind is Frame.EVENTS:
+                    run.write_events(payload)
+                elif kind is Frame.SYNC:
+                    run.flush()
+                    reply(Reply.SYNCED)
+                elif kind is Frame.FINISH:
+                    run.finish(payload.decode(), complete=True)
+                    reply(Reply.DONE)
+                    break
+        served += 1
+        if not more:
+            return 0
 
 
 def main() -> int:

@@ -107,7 +107,8 @@ def _scenario(job: DynamicRun, aircraft_dir: Path | None):
 
 
 class _ProcessCache:
-    """What a worker process keeps from one run to the next: the carried models on disk and the FDMs.
+    """What a worker process keeps from one run to the next: the carried models on disk, the FDMs and
+    the recorder's writer process.
 
     Built on first use, one per process (each Dask worker, or the client in
     serial mode).  A run on a reused FDM equals the run on a fresh one bit
@@ -117,10 +118,12 @@ class _ProcessCache:
 
     def __init__(self) -> None:
         from jsbsim_wake.jsbsim_io.pool import FdmPool
+        from jsbsim_wake.record.process import WriterPool
         from jsbsim_wake.sweep.models import ModelFolders
 
         self.fdms = FdmPool()
         self.models = ModelFolders()
+        self.writers = WriterPool()     # keep = "mcap": one writer process serves run after run
 
 
 _CACHE: _ProcessCache | None = None
@@ -141,7 +144,8 @@ def _simulate(run: RunSpec, job: DynamicRun, metrics: tuple[MetricSpec, ...],
     scenario = _scenario(job, None if job.models is None else cache.models.folder(job.models))
     runner = Runner(scenario, RunOptions(duration_s=job.duration_s, wake=job.wake_coupling,
                                          out_path=out, record_rate_hz=record_rate_hz,
-                                         history_columns=history_columns(metrics), fdm_pool=cache.fdms))
+                                         history_columns=history_columns(metrics), fdm_pool=cache.fdms,
+                                         writer_factory=None if out is None else cache.writers))
     summary = runner.run()
     samples = Samples(runner.history, tuple(runner.sim.telemetry.names),
                       {n: tuple(s.phase_names) for n, s in runner.trailer_scripts.items()},
