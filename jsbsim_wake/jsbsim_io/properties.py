@@ -223,8 +223,8 @@ class P:
     THRUST_LBF = Prop("propulsion/engine[{i}]/thrust-lbs", Unit.LBF, _R, "thrust of engine i")
     FUEL_FLOW_LB_S = Prop("propulsion/engine[{i}]/fuel-flow-rate-pps", Unit.LB_S, _R,
                           "fuel flow of engine i", required=False)
-    MAGNETO_CMD = Prop("propulsion/magneto_cmd", Unit.FLAG, _RW,
-                       "magneto switch of the piston engines (3: both)", required=False)
+    MAGNETO_CMD = Prop("propulsion/magneto_cmd", Unit.FLAG, _W,
+                       "magneto switch of the piston engines (3: both; write-only)", required=False)
     ENGINE_SET_RUNNING = Prop("propulsion/engine[{i}]/set-running", Unit.FLAG, _RW,
                               "1 starts engine i at once")
 
