@@ -52,6 +52,10 @@ def _command(sweep: str, workers: int, out: Path) -> list[str]:
 
 
 def run(sweep: str = DEFAULT_SWEEP, workers: tuple[int, ...] = WORKER_COUNTS, repeats: int = 3) -> SweepBench:
+    """Median wall times of ``jsbsim-wake sweep SWEEP --workers W`` per W; a failing command raises
+    :class:`~jsbsim_wake.errors.InputError` (its exit status 2) or :class:`~jsbsim_wake.errors.WakeError`
+    with the command's last line."""
+    from jsbsim_wake.errors import InputError, WakeError
     from jsbsim_wake.sweep import load_sweep
 
     n_runs = len(load_sweep(sweep).runs)
@@ -63,8 +67,10 @@ def run(sweep: str = DEFAULT_SWEEP, workers: tuple[int, ...] = WORKER_COUNTS, re
                 t0 = time.perf_counter()
                 proc = subprocess.run(_command(sweep, w, out), capture_output=True, text=True)
                 times[w].append(time.perf_counter() - t0)
-                if proc.returncode != 0:
+                if proc.returncode != 0:      # its own one-line reason, e.g. matplotlib missing for the plots
                     last = (proc.stderr.strip().splitlines() or ["no message"])[-1]
-                    raise RuntimeError(f"bench: sweep {sweep!r} --workers {w} exited {proc.returncode}: {last}")
+                    last = last.removeprefix("jsbsim-wake sweep: ")
+                    error = InputError if proc.returncode == InputError.exit_status else WakeError
+                    raise error(f"`jsbsim-wake sweep {sweep} --workers {w}` exited {proc.returncode}: {last}")
     return SweepBench(sweep, n_runs, tuple(workers), tuple(statistics.median(times[w]) for w in workers),
                       tuple(tuple(times[w]) for w in workers))

@@ -6,7 +6,18 @@ import argparse
 import json
 
 
+#: timing repeats unless --repeats is given (a whole sweep takes seconds, not microseconds)
+DEFAULT_REPEATS = 7
+DEFAULT_SWEEP_REPEATS = 3
+
+
 def run(args: argparse.Namespace) -> int:
+    from jsbsim_wake.errors import InputError
+
+    if args.repeats is None:
+        args.repeats = DEFAULT_SWEEP_REPEATS if args.sweep is not None else DEFAULT_REPEATS
+    if args.repeats < 1:
+        raise InputError(f"--repeats: must be >= 1, got {args.repeats}")
     if args.coupling:
         return _coupling(args)
     if args.scaling:
@@ -64,12 +75,9 @@ def _scaling(args: argparse.Namespace) -> int:
 
 def _sweep(args: argparse.Namespace) -> int:
     from jsbsim_wake.bench import sweep as sb
-    from jsbsim_wake.errors import InputError
     from jsbsim_wake.sweep import load_sweep
 
     load_sweep(args.sweep)            # a wrong name is one line, before anything runs
-    if args.repeats < 1:
-        raise InputError(f"--repeats: must be >= 1, got {args.repeats}")
     r = sb.run(args.sweep, repeats=args.repeats)
     if args.json:
         print(json.dumps({"sweep": r.as_dict()}, indent=2))
@@ -107,19 +115,22 @@ def _coupling(args: argparse.Namespace) -> int:
 
 def register(sub: argparse._SubParsersAction) -> None:
     p = sub.add_parser("bench", help="measure the co-simulation step and the coupling core",
-                       description="Benchmarks measured side by side in one process. Default: the "
-                                   "co-simulation step against the bare lockstep; --coupling: the "
-                                   "coupling core per vortex model with its error against quadrature.")
+                       description="Benchmarks measured side by side, interleaved. Default: the "
+                                   "co-simulation step against the bare lockstep, in one process; --coupling: "
+                                   "the coupling core per vortex model with its error against quadrature; "
+                                   "--sweep: whole sweep commands, serial and on 1 and 2 local workers.")
     p.add_argument("--json", action="store_true", help="print the results as JSON")
     p.add_argument("--coupling", action="store_true", help="benchmark the coupling core per vortex model")
     p.add_argument("--scaling", action="store_true",
                    help="the step loop for 2, 4 and 8 aircraft (wake and recording on)")
     p.add_argument("--sweep", nargs="?", const="formation-map", default=None, metavar="SWEEP",
                    help="time a whole sweep command serially and on 1 and 2 local workers "
-                        "(default formation-map; --repeats defaults to 7: try 3)")
+                        "(default formation-map), each command in a fresh process")
     p.add_argument("--turbulence", action="store_true",
                    help="benchmark the shared turbulence field (generation, memory, per-aircraft step)")
     p.add_argument("--scenario", default="refueling", help="scenario of the co-simulation bench")
-    p.add_argument("--repeats", type=int, default=7, help="timing repeats (median is reported)")
+    p.add_argument("--repeats", type=int, default=None,
+                   help=f"timing repeats, the median is reported (default {DEFAULT_REPEATS}, "
+                        f"{DEFAULT_SWEEP_REPEATS} with --sweep)")
     p.add_argument("--no-accuracy", action="store_true", help="with --coupling: skip the error check")
     p.set_defaults(func=run)

@@ -119,7 +119,8 @@ class Recorder:
     """Records one run to one MCAP file; open with :meth:`open`."""
 
     def __init__(self, path: Path, process: subprocess.Popen, telemetry: Telemetry,
-                 every: int, rows_per_block: int, max_queued_blocks: int | None = None) -> None:
+                 every: int, rows_per_block: int, max_queued_blocks: int | None = None,
+                 give_back: Callable[[subprocess.Popen], None] | None = None) -> None:
         self._path = path
         self._process = process
         self._fd = process.stdin.fileno()  # type: ignore[union-attr]
@@ -139,7 +140,7 @@ class Recorder:
         self._row = 0
         self._events: list[tuple[float, int, str]] = []
         self._finished = False
-        self._give_back: Callable[[subprocess.Popen], None] | None = None   # see WriterProcess.give_back
+        self._give_back = give_back   # see WriterProcess.give_back
         self._ready_pending = True  # the writer's READY (or ERROR) line has not been read yet
         self._fault: str | None = None  # set once the writer has said it cannot write the file
 
@@ -214,8 +215,7 @@ class Recorder:
         if give_back is not None:
             hello["serve_more"] = True      # after this file the writer waits for the next one
         process = start_writer() if writer is None else writer.take()
-        recorder = cls(path, process, telemetry, every, rows_per_block, max_queued_blocks)
-        recorder._give_back = give_back
+        recorder = cls(path, process, telemetry, every, rows_per_block, max_queued_blocks, give_back)
         recorder._enlarge_pipe()
         # The pipe holds the HELLO frame until the writer reads it; its READY is read at the first reply.
         try:
