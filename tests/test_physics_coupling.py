@@ -174,6 +174,57 @@ def test_closed_forms_against_quadrature_over_random_lines():
     assert worst[0] < 1e-11 and worst[1] < 1e-8, worst
 
 
+def _quad_moments(d0, e, family, c):
+    """The four moments of line_integrals by adaptive quadrature (the independent reference)."""
+    from scipy.integrate import quad
+
+    def G(s):
+        r2 = (d0[0] + s * e[0]) ** 2 + (d0[1] + s * e[1]) ** 2
+        return 1 / (r2 + c) if family == 0 else -math.expm1(-r2 / c) / r2
+    a = e[0] ** 2 + e[1] ** 2
+    s_star = -(d0[0] * e[0] + d0[1] * e[1]) / a
+    pts = [s_star] if 0 < s_star < 1 else None
+    return np.array([quad(f, 0, 1, points=pts, epsabs=0, epsrel=1e-13, limit=500)[0] for f in (
+        lambda s: G(s) * (d0[0] + s * e[0]), lambda s: G(s) * (d0[1] + s * e[1]),
+        lambda s: s * G(s) * (d0[0] + s * e[0]), lambda s: s * G(s) * (d0[1] + s * e[1]))])
+
+
+@pytest.mark.parametrize("rho", [8.0, 16.0, 64.0])
+def test_far_pole_rules_at_their_switch_points(rho):
+    """hvm lines whose pole sits just outside each Bernstein ellipse where the rule drops to fewer points."""
+    from jsbsim_wake.physics.line_integrals import RATIONAL, line_moments
+    worst = 0.0
+    for r in (rho * 1.0001, rho * 0.9999):
+        A, Bm = 0.5 * (r + 1 / r), 0.5 * (r - 1 / r)
+        for theta in np.linspace(0.05, math.pi - 0.05, 9):
+            # pole z = A cos(theta) + i B sin(theta) on [-1, 1]  <->  s* = (1 + x)/2, height y/2 on [0, 1]
+            s_star, h = 0.5 * (1 + A * math.cos(theta)), 0.5 * Bm * math.sin(theta)
+            d0, e = (-s_star, h), (1.0, 0.0)
+            m = np.zeros(4)
+            line_moments(d0[0], d0[1], e[0], e[1], RATIONAL, 0.0, m)
+            ref = _quad_moments(d0, e, RATIONAL, 0.0)
+            worst = max(worst, np.max(np.abs(m - ref)) / np.max(np.abs(ref)))
+    assert worst < 1e-12, worst
+
+
+@pytest.mark.parametrize("half_piece_R", [0.1, 0.5, 1.0])
+def test_gaussian_piece_rules_at_their_switch_points(half_piece_R):
+    """Gaussian pieces of the longest length each rule takes, at every offset from the core."""
+    from jsbsim_wake.physics.line_integrals import GAUSSIAN, line_moments
+    c = 0.04                                   # R = 0.2 m
+    R = math.sqrt(c)
+    length = 2 * half_piece_R * R              # one piece: the line starts at or past the closest approach
+    worst = 0.0
+    for h in (0.0, 0.01 * R, 0.3 * R, R, 3 * R):
+        for start in (0.0, 0.5 * R, 2 * R, 4 * R):
+            d0, e = (h, start), (0.0, length)
+            m = np.zeros(4)
+            line_moments(d0[0], d0[1], e[0], e[1], GAUSSIAN, c, m)
+            ref = _quad_moments(d0, e, GAUSSIAN, c)
+            worst = max(worst, np.max(np.abs(m - ref)) / np.max(np.abs(ref)))
+    assert worst < 2e-9, worst
+
+
 # --- symmetry, invariance, superposition, decay -------------------------------------
 
 @pytest.mark.parametrize("model_name", ["modified_hvm", "burnham", "lamb_oseen"])

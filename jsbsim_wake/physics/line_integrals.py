@@ -20,17 +20,22 @@ Methods
   they are well conditioned when the complex pole s* +- i H/|e| lies near the
   line.  Far from the line (Bernstein-ellipse parameter of the pole > 8) the
   closed forms cancel catastrophically while the integrand is nearly
-  polynomial, so an 8-point Gauss-Legendre rule is used there instead; its
-  error bound is rho^-16 < 3e-15.  For hvm with the filament exactly on the
+  polynomial, so Gauss-Legendre is used there instead, with as few points as
+  keep its error bound rho^-2n below 4e-15: 8 points for rho > 8, 6 for
+  rho > 16, 4 for rho > 64 (most lines of a formation are that far from a
+  filament; the test is three ellipse inequalities, no square root).  For hvm with the filament exactly on the
   line the result is the Cauchy principal value; with the filament on a line's
   end point it is infinite, as the model is.
 * **Gaussian family** (lamb_oseen, modified_hvm, kurylowich): outside the
   window ``r^2 < 36 R^2`` the core factor is 1 to within e^-36, so the exact
   hvm closed form applies.  Inside, the integrand is entire and varies on the
   scale R; the window is split at the closest approach and into pieces no
-  longer than 2 R along the line, each integrated with 8-point Gauss-Legendre
-  (relative error below 1e-9 on such pieces).  A narrow core can therefore
-  never be stepped over.
+  longer than 2 R along the line, each integrated with Gauss-Legendre: 8
+  points on pieces up to 2 R, 6 up to 1 R, 4 up to 0.2 R (a wide, aged core
+  seen along a short line), each below 1.5e-9 relative error for every offset
+  of the piece from the core.  A narrow core can therefore never be stepped
+  over.  Where r^2 > R^2, 1 - e^-x is taken with exp (no cancellation there),
+  which costs a third of expm1.
 """
 
 from __future__ import annotations
@@ -40,9 +45,19 @@ import math
 import numpy as np
 from numba import njit
 
-_GL_X, _GL_W = np.polynomial.legendre.leggauss(8)
+_GL8_X, _GL8_W = np.polynomial.legendre.leggauss(8)
+_GL6_X, _GL6_W = np.polynomial.legendre.leggauss(6)
+_GL4_X, _GL4_W = np.polynomial.legendre.leggauss(4)
 #: above this Bernstein parameter the pole is far: Gauss-Legendre, not closed form
 RHO_FAR = 8.0
+#: Bernstein parameters above which 6 and 4 Gauss-Legendre points keep rho^-2n below 4e-15
+RHO_FAR_6 = 16.0
+RHO_FAR_4 = 64.0
+#: Gaussian pieces no longer than 2 lambda R take 6 (4) points for lambda up to these; longer
+#: pieces (up to PIECE_LENGTH_R) take 8.  Each keeps a piece's relative error below 1.5e-9
+#: (measured for every offset of the piece from the core, tests/test_physics_coupling.py)
+PIECE_LAMBDA_6 = 0.5
+PIECE_LAMBDA_4 = 0.1
 #: half-width of the Gaussian window in core lengths R (exp(-36) ~ 2e-16)
 WINDOW_KAPPA = 6.0
 #: longest Gauss-Legendre piece inside the window, in core lengths R
@@ -61,18 +76,27 @@ def _G(family: int, c: float, r2: float) -> float:
     if family == RATIONAL:
         return 1.0 / (r2 + c)
     x = r2 / c
+    if x > 1.0:            # no cancellation in 1 - e^-x here, and exp is the cheaper call
+        return (1.0 - math.exp(-x)) / r2
     if x < 1e-12:
         return (1.0 - 0.5 * x) / c
     return -math.expm1(-x) / r2
 
 
 @njit(cache=True)
-def _gauss_legendre(d0y, d0z, ey, ez, family, c, s0, s1, m):
+def _gauss_legendre(d0y, d0z, ey, ez, family, c, s0, s1, m, n=8):
+    """Moments over [s0, s1] by ``n``-point Gauss-Legendre (n = 4, 6 or 8), added into m."""
+    if n == 4:
+        xs, ws = _GL4_X, _GL4_W
+    elif n == 6:
+        xs, ws = _GL6_X, _GL6_W
+    else:
+        xs, ws = _GL8_X, _GL8_W
     half = 0.5 * (s1 - s0)
     mid = 0.5 * (s1 + s0)
-    for i in range(8):
-        s = mid + half * _GL_X[i]
-        w = half * _GL_W[i]
+    for i in range(xs.shape[0]):
+        s = mid + half * xs[i]
+        w = half * ws[i]
         dy = d0y + s * ey
         dz = d0z + s * ez
         g = w * _G(family, c, dy * dy + dz * dz)
@@ -82,15 +106,31 @@ def _gauss_legendre(d0y, d0z, ey, ez, family, c, s0, s1, m):
         m[3] += g * s * dz
 
 
+@njit(cache=True, inline="always")
+def _outside_ellipse(x, y, rho):
+    # (x, y) outside the Bernstein ellipse E_rho of [-1, 1] (foci +-1, semi-axes (rho +- 1/rho)/2)
+    A = 0.5 * (rho + 1.0 / rho)
+    B = 0.5 * (rho - 1.0 / rho)
+    return (x / A) ** 2 + (y / B) ** 2 > 1.0
+
+
 @njit(cache=True)
-def _pole_is_far(s_star, pole_im, s0, s1):
-    # Bernstein ellipse parameter of the pole s* + i*pole_im for [s0, s1]
-    z = complex(2.0 * s_star - s0 - s1, 2.0 * pole_im) / (s1 - s0)
-    w = z + np.sqrt(z - 1.0) * np.sqrt(z + 1.0)
-    rho = abs(w)
-    if rho < 1.0:
-        rho = 1.0 / rho
-    return rho > RHO_FAR
+def _far_pole_points(s_star, pole_im, s0, s1):
+    """Gauss-Legendre points for the pole s* + i pole_im on [s0, s1], or 0 when it is near.
+
+    The pole mapped to [-1, 1] lies outside E_rho exactly when its Bernstein parameter
+    |z + sqrt(z^2 - 1)| exceeds rho; the n-point rule's error then scales as rho^-2n,
+    below 4e-15 for n = 8, 6, 4 at rho > 8, 16, 64.
+    """
+    x = (2.0 * s_star - s0 - s1) / (s1 - s0)
+    y = 2.0 * pole_im / (s1 - s0)
+    if not _outside_ellipse(x, y, RHO_FAR):
+        return 0
+    if not _outside_ellipse(x, y, RHO_FAR_6):
+        return 8
+    if not _outside_ellipse(x, y, RHO_FAR_4):
+        return 6
+    return 4
 
 
 @njit(cache=True)
@@ -107,8 +147,9 @@ def _rational(d0y, d0z, ey, ez, c, s0, s1, m):
     cross = d0y * ez - d0z * ey
     H2 = cross * cross / a + c
     sa = math.sqrt(a)
-    if _pole_is_far(s_star, math.sqrt(H2) / sa, s0, s1):
-        _gauss_legendre(d0y, d0z, ey, ez, RATIONAL, c, s0, s1, m)
+    n_points = _far_pole_points(s_star, math.sqrt(H2) / sa, s0, s1)
+    if n_points:
+        _gauss_legendre(d0y, d0z, ey, ez, RATIONAL, c, s0, s1, m, n_points)
         return
     # closest-approach vector d_perp = d0 + s* e (perpendicular to e)
     py = d0y + s_star * ey
@@ -172,8 +213,11 @@ def _pieces(d0y, d0z, ey, ez, c, s0, s1, piece, m):
     if n < 1:
         n = 1
     step = (s1 - s0) / n
+    # half a piece in core lengths R (piece / PIECE_LENGTH_R is the full 2R piece in s)
+    lam = step / piece * (0.5 * PIECE_LENGTH_R)
+    n_points = 4 if lam <= PIECE_LAMBDA_4 else (6 if lam <= PIECE_LAMBDA_6 else 8)
     for j in range(n):
-        _gauss_legendre(d0y, d0z, ey, ez, GAUSSIAN, c, s0 + j * step, s0 + (j + 1) * step, m)
+        _gauss_legendre(d0y, d0z, ey, ez, GAUSSIAN, c, s0 + j * step, s0 + (j + 1) * step, m, n_points)
 
 
 @njit(cache=True)
