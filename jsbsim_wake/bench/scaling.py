@@ -1,16 +1,21 @@
 """Cost of the step loop against the number of aircraft, wake and full recording on.
 
 Formations of N paper UAVs in right echelon, every wing referenced to the
-lead (wing k at k x [2, 0.85] spans behind and outboard), flown by
-:class:`~jsbsim_wake.sim.loop.StepLoop` exactly as ``run`` flies them.  For
-each N the loops run interleaved in blocks, in one process, and the median
-microseconds per step are reported, with the bare lockstep of the same FDMs
-beside them.
+lead (wing k at k x [2, 0.85] spans behind and outboard), and the bundled
+nine-ship ``v-formation``, flown by :class:`~jsbsim_wake.sim.loop.StepLoop`
+exactly as ``run`` flies them.  For each formation the loop runs interleaved
+in blocks with its *floor* -- the same FDMs' ``run()`` and the property reads
+and writes of a step through JSBSim's Python binding, nothing else -- in one
+process, and the medians in microseconds per step are reported.  Inside the
+loop the sensed half (reads, wake of every evaluated pair, scripts and
+autopilots in one compiled call) is timed apart, so the table shows what the
+pairs cost.
 
 The pair count grows as N^2: every receiver evaluates every generator, and a
 generator that is not ahead of it is skipped after the vortex-age test, before
-any line integral.  The marginal cost per added aircraft is the slope of the
-loop's cost between the largest two N.
+any line integral; ``pairs`` counts the evaluated ones.  The marginal cost per
+added aircraft is the slope of the loop's cost between the largest two
+echelons.
 """
 
 from __future__ import annotations
@@ -23,24 +28,51 @@ from pathlib import Path
 
 import numpy as np
 
-from jsbsim_wake.scenario import Scenario, parse_scenario
+from jsbsim_wake.scenario import Scenario, load_scenario, parse_scenario
 from jsbsim_wake.sim.loop import StepLoop
 from jsbsim_wake.sim.run_summary import RunOptions
 from jsbsim_wake.tomlfile import read_named_toml
 
 SIZES = (2, 4, 8)
+#: the bundled formation reported beside the echelons
+V_FORMATION = "v-formation"
+STEP_S = 1.0 / 120.0
+
+
+@dataclass(frozen=True)
+class FormationCost:
+    """One formation's cost per step, us (medians over interleaved blocks)."""
+
+    name: str
+    n_aircraft: int
+    pairs: int                  #: generator-receiver pairs evaluated per step (generator ahead)
+    loop_us: float              #: the loop run uses, wake and full recording on
+    sense_us: float             #: of which the sensed half: reads, wake pairs, scripts, autopilots
+    floor_us: float             #: the FDMs' run() and the property reads and writes alone
+    bare_us: float              #: the FDMs' run() alone
+
+    @property
+    def realtime_factor(self) -> float:
+        return STEP_S / (self.loop_us * 1e-6)
+
+    @property
+    def floor_realtime_factor(self) -> float:
+        """The most real time any wake code could reach with these FDMs through the binding."""
+        return STEP_S / (self.floor_us * 1e-6)
 
 
 @dataclass(frozen=True)
 class ScalingBench:
-    n_aircraft: tuple[int, ...]
-    loop_us_per_step: tuple[float, ...]    #: the loop run uses, wake and full recording on
-    bare_us_per_step: tuple[float, ...]    #: the FDMs' run() alone
-    marginal_us_per_aircraft: float        #: slope of the loop between the largest two sizes
-    realtime_factor: tuple[float, ...]
+    formations: tuple[FormationCost, ...]
+    marginal_us_per_aircraft: float        #: slope of the loop between the largest two echelons
+    marginal_floor_us_per_aircraft: float  #: the same slope of the floor
 
     def as_dict(self) -> dict:
-        return asdict(self)
+        d = asdict(self)
+        for f, row in zip(self.formations, d["formations"]):
+            row["realtime_factor"] = f.realtime_factor
+            row["floor_realtime_factor"] = f.floor_realtime_factor
+        return d
 
 
 def echelon(n: int, spacing_span: tuple[float, float] = (2.0, 0.85), duration_s: float = 60.0) -> Scenario:
@@ -59,36 +91,70 @@ def echelon(n: int, spacing_span: tuple[float, float] = (2.0, 0.85), duration_s:
     return parse_scenario(doc, name=f"echelon-{n}")
 
 
-def run(sizes: tuple[int, ...] = SIZES, steps: int = 240, repeats: int = 5) -> ScalingBench:
-    loop_us, bare_us = [], []
+def _measure(sc: Scenario, tmp: Path, steps: int, repeats: int) -> FormationCost:
+    loop = StepLoop(sc, RunOptions(out_path=tmp / f"{sc.name}.mcap"))
+    bare = StepLoop(sc, RunOptions())
+    for lp in (loop, bare):
+        if not lp.start():
+            raise RuntimeError(f"bench: {sc.name} did not start: {lp.reason}")
+    for _ in range(120):
+        loop.act()
+    loop._recorder.sync()
+    io = bare.sim.io
+    getters, setters, writes, reads = io.getters, io.setters, io.writes, io.reads
+    runs = [v.fdm.run for v in bare.sim.vehicles]
+    pairs = int(np.isfinite(loop.sim.telemetry.pairs[:, :, 0]).sum())
+    sense0 = loop._sense
+    sense_s = [0.0]
+    pc = time.perf_counter
+
+    def timed_sense() -> None:      # the loop's own sensed half, timed where it is called
+        t0 = pc()
+        sense0()
+        sense_s[0] += pc() - t0
+
+    loop._sense = timed_sense
+    lt, st, ft, bt = [], [], [], []
+    for _ in range(repeats):
+        sense_s[0] = 0.0
+        t0 = pc()
+        for _ in range(steps):
+            loop.act()
+        lt.append((pc() - t0) / steps * 1e6)
+        st.append(sense_s[0] / steps * 1e6)
+        t0 = pc()
+        for _ in range(steps):
+            reads[:] = [g() for g in getters]
+            for setter, value in zip(setters, writes.tolist()):
+                setter(value)
+            for r in runs:
+                r()
+        ft.append((pc() - t0) / steps * 1e6)
+        t0 = pc()
+        for _ in range(steps):
+            bare.sim.step_bare()
+        bt.append((pc() - t0) / steps * 1e6)
+    if loop.done:
+        raise RuntimeError(f"bench: {sc.name} stopped early: {loop.reason}")
+    loop.finish()
+    bare.finish()
+    med = lambda x: float(np.median(x))  # noqa: E731
+    return FormationCost(sc.name, len(sc.aircraft), pairs, med(lt), med(st), med(ft), med(bt))
+
+
+def run(sizes: tuple[int, ...] = SIZES, steps: int = 240, repeats: int = 5,
+        v_formation: bool = True) -> ScalingBench:
+    """Echelons of ``sizes`` aircraft, then the bundled V (``v_formation``); see the module docstring."""
+    duration_s = (steps * (repeats + 1) + 120) * STEP_S + 1.0
+    scenarios = [echelon(n, duration_s=duration_s) for n in sizes]
+    if v_formation:
+        v = load_scenario(V_FORMATION)
+        if v.duration_s < duration_s:
+            raise RuntimeError(f"bench: {V_FORMATION} is shorter than {duration_s:.0f} s")
+        scenarios.append(v)
     with tempfile.TemporaryDirectory(prefix="jsbsim-wake-scaling-") as tmp:
-        for n in sizes:
-            sc = echelon(n, duration_s=(steps * (repeats + 1) + 120) * 1.0 / 120.0 + 1.0)
-            loop = StepLoop(sc, RunOptions(out_path=Path(tmp) / f"n{n}.mcap"))
-            bare = StepLoop(sc, RunOptions())
-            for lp in (loop, bare):
-                if not lp.start():
-                    raise RuntimeError(f"bench: {sc.name} did not start: {lp.reason}")
-            for _ in range(120):
-                loop.act()
-            loop._recorder.sync()
-            lt, bt = [], []
-            for _ in range(repeats):
-                t0 = time.perf_counter()
-                for _ in range(steps):
-                    loop.act()
-                lt.append((time.perf_counter() - t0) / steps * 1e6)
-                t0 = time.perf_counter()
-                for _ in range(steps):
-                    bare.sim.step_bare()
-                bt.append((time.perf_counter() - t0) / steps * 1e6)
-            if loop.done:
-                raise RuntimeError(f"bench: {sc.name} stopped early: {loop.reason}")
-            loop.finish()
-            bare.finish()
-            loop_us.append(float(np.median(lt)))
-            bare_us.append(float(np.median(bt)))
-    slope = (loop_us[-1] - loop_us[-2]) / (sizes[-1] - sizes[-2])
-    return ScalingBench(n_aircraft=tuple(sizes), loop_us_per_step=tuple(loop_us),
-                        bare_us_per_step=tuple(bare_us), marginal_us_per_aircraft=slope,
-                        realtime_factor=tuple((1.0 / 120.0) / (u * 1e-6) for u in loop_us))
+        costs = tuple(_measure(sc, Path(tmp), steps, repeats) for sc in scenarios)
+    a, b = costs[len(sizes) - 2], costs[len(sizes) - 1]
+    dn = b.n_aircraft - a.n_aircraft
+    return ScalingBench(formations=costs, marginal_us_per_aircraft=(b.loop_us - a.loop_us) / dn,
+                        marginal_floor_us_per_aircraft=(b.floor_us - a.floor_us) / dn)

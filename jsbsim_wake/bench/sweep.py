@@ -6,6 +6,13 @@ and a fresh output folder, and times it from the outside: interpreter start,
 cluster start and stop, the runs, the tables and plots.  The median over the
 repeats is reported per worker count, with the speed-ups against one worker
 and against the serial run (``--workers 0``: no Dask at all).
+
+Each repeat also runs two serial sweeps at once, in two processes that share
+nothing.  Twice the serial time over the time the pair takes is what two
+cores of this machine give for this very work with no coordination at all:
+the *parallel ceiling*.  A 2-worker sweep cannot beat it, so the speed-up is
+reported beside it.  (Virtual CPUs on a shared host, hyperthreads and a
+shared memory bus put it well below 2.)
 """
 
 from __future__ import annotations
@@ -29,6 +36,15 @@ class SweepBench:
     workers: tuple[int, ...]
     wall_s: tuple[float, ...]            #: median whole-command wall time per worker count
     all_wall_s: tuple[tuple[float, ...], ...]
+    pair_wall_s: float | None = None     #: median time of two serial sweeps run at once (None: not run)
+    all_pair_wall_s: tuple[float, ...] = ()
+
+    @property
+    def parallel_ceiling(self) -> float | None:
+        """2 x serial time / time of two serial sweeps at once: two cores' throughput over one's."""
+        if self.pair_wall_s is None or 0 not in self.workers:
+            return None
+        return 2.0 * self.wall_of(0) / self.pair_wall_s
 
     def wall_of(self, workers: int) -> float:
         return self.wall_s[self.workers.index(workers)]
@@ -43,6 +59,7 @@ class SweepBench:
             d["speedup_2_over_1"] = self.speedup(2, 1)
         if 0 in self.workers and 2 in self.workers:
             d["speedup_2_over_serial"] = self.speedup(2, 0)
+        d["parallel_ceiling"] = self.parallel_ceiling
         return d
 
 
@@ -51,26 +68,45 @@ def _command(sweep: str, workers: int, out: Path) -> list[str]:
             "entry()", "sweep", sweep, "--workers", str(workers), "--out", str(out), "--quiet"]
 
 
-def run(sweep: str = DEFAULT_SWEEP, workers: tuple[int, ...] = WORKER_COUNTS, repeats: int = 3) -> SweepBench:
-    """Median wall times of ``jsbsim-wake sweep SWEEP --workers W`` per W; a failing command raises
-    :class:`~jsbsim_wake.errors.InputError` (its exit status 2) or :class:`~jsbsim_wake.errors.WakeError`
-    with the command's last line."""
+def _check(proc: subprocess.Popen, stderr: str, sweep: str, workers: int) -> None:
+    """A failing command raises with its own one-line reason (e.g. matplotlib missing for the plots)."""
     from jsbsim_wake.errors import InputError, WakeError
+
+    if proc.returncode != 0:
+        last = (stderr.strip().splitlines() or ["no message"])[-1]
+        last = last.removeprefix("jsbsim-wake sweep: ")
+        error = InputError if proc.returncode == InputError.exit_status else WakeError
+        raise error(f"`jsbsim-wake sweep {sweep} --workers {workers}` exited {proc.returncode}: {last}")
+
+
+def _timed(commands: list[list[str]], sweep: str, workers: int) -> float:
+    """Wall time until every command (started together) has finished, s."""
+    t0 = time.perf_counter()
+    procs = [subprocess.Popen(c, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True)
+             for c in commands]
+    errs = [p.communicate()[1] for p in procs]
+    elapsed = time.perf_counter() - t0
+    for p, e in zip(procs, errs):
+        _check(p, e, sweep, workers)
+    return elapsed
+
+
+def run(sweep: str = DEFAULT_SWEEP, workers: tuple[int, ...] = WORKER_COUNTS, repeats: int = 3,
+        ceiling: bool = True) -> SweepBench:
+    """Median wall times of ``jsbsim-wake sweep SWEEP --workers W`` per W, and with ``ceiling`` of two
+    serial sweeps at once; a failing command raises :class:`~jsbsim_wake.errors.InputError` (its exit
+    status 2) or :class:`~jsbsim_wake.errors.WakeError` with the command's last line."""
     from jsbsim_wake.sweep import load_sweep
 
     n_runs = len(load_sweep(sweep).runs)
     times: dict[int, list[float]] = {w: [] for w in workers}
+    pair: list[float] = []
     with tempfile.TemporaryDirectory(prefix="jsbsim-wake-bench-sweep-") as tmp:
         for k in range(repeats):
             for w in workers:
-                out = Path(tmp) / f"r{k}-w{w}"
-                t0 = time.perf_counter()
-                proc = subprocess.run(_command(sweep, w, out), capture_output=True, text=True)
-                times[w].append(time.perf_counter() - t0)
-                if proc.returncode != 0:      # its own one-line reason, e.g. matplotlib missing for the plots
-                    last = (proc.stderr.strip().splitlines() or ["no message"])[-1]
-                    last = last.removeprefix("jsbsim-wake sweep: ")
-                    error = InputError if proc.returncode == InputError.exit_status else WakeError
-                    raise error(f"`jsbsim-wake sweep {sweep} --workers {w}` exited {proc.returncode}: {last}")
+                times[w].append(_timed([_command(sweep, w, Path(tmp) / f"r{k}-w{w}")], sweep, w))
+            if ceiling:
+                pair.append(_timed([_command(sweep, 0, Path(tmp) / f"r{k}-pair{j}") for j in (0, 1)], sweep, 0))
     return SweepBench(sweep, n_runs, tuple(workers), tuple(statistics.median(times[w]) for w in workers),
-                      tuple(tuple(times[w]) for w in workers))
+                      tuple(tuple(times[w]) for w in workers),
+                      statistics.median(pair) if pair else None, tuple(pair))

@@ -65,11 +65,15 @@ def _scaling(args: argparse.Namespace) -> int:
     if args.json:
         print(json.dumps({"scaling": r.as_dict()}, indent=2))
         return 0
-    print("the step loop against the number of aircraft (paper-UAV echelon, wake and full recording on)")
-    print(f"{'aircraft':>9}{'loop us/step':>15}{'bare us/step':>15}{'real time':>12}")
-    for n, lu, bu, rt in zip(r.n_aircraft, r.loop_us_per_step, r.bare_us_per_step, r.realtime_factor):
-        print(f"{n:>9}{lu:>15.1f}{bu:>15.1f}{rt:>11.0f}x")
-    print(f"marginal cost of an added aircraft: {r.marginal_us_per_aircraft:.1f} us/step")
+    print("the step loop against the number of aircraft (paper UAVs, wake and full recording on), us/step;")
+    print("floor: the same FDMs' run() and property reads and writes alone, the most any wake code can reach")
+    print(f"{'formation':<14}{'aircraft':>9}{'pairs':>7}{'loop':>9}{'sensed':>9}{'floor':>9}{'bare':>9}"
+          f"{'real time':>11}{'floor rt':>10}")
+    for f in r.formations:
+        print(f"{f.name:<14}{f.n_aircraft:>9}{f.pairs:>7}{f.loop_us:>9.1f}{f.sense_us:>9.1f}{f.floor_us:>9.1f}"
+              f"{f.bare_us:>9.1f}{f.realtime_factor:>10.0f}x{f.floor_realtime_factor:>9.0f}x")
+    print(f"marginal cost of an added aircraft (echelons): {r.marginal_us_per_aircraft:.1f} us/step, "
+          f"of which the floor {r.marginal_floor_us_per_aircraft:.1f}")
     return 0
 
 
@@ -91,6 +95,13 @@ def _sweep(args: argparse.Namespace) -> int:
         print(f"  speed-up of 2 workers over 1: {r.speedup(2, 1):.2f}x")
     if 0 in r.workers and 2 in r.workers:
         print(f"  speed-up of 2 workers over the serial run: {r.speedup(2, 0):.2f}x")
+    c = r.parallel_ceiling
+    if c is not None:
+        print(f"  two serial sweeps at once   {r.pair_wall_s:8.2f} s   parallel ceiling of this machine "
+              f"{c:.2f}x (2 x serial / this)")
+        if 1 in r.workers and 2 in r.workers:
+            print(f"  2 workers over 1 reach {r.speedup(2, 1) / c:.0%} of the ceiling, "
+                  f"over the serial run {r.speedup(2, 0) / c:.0%}")
     return 0
 
 
@@ -122,7 +133,8 @@ def register(sub: argparse._SubParsersAction) -> None:
     p.add_argument("--json", action="store_true", help="print the results as JSON")
     p.add_argument("--coupling", action="store_true", help="benchmark the coupling core per vortex model")
     p.add_argument("--scaling", action="store_true",
-                   help="the step loop for 2, 4 and 8 aircraft (wake and recording on)")
+                   help="the step loop for 2, 4 and 8 aircraft and the nine-ship V (wake and recording on), "
+                        "against the floor of its FDMs and property I/O")
     p.add_argument("--sweep", nargs="?", const="formation-map", default=None, metavar="SWEEP",
                    help="time a whole sweep command serially and on 1 and 2 local workers "
                         "(default formation-map), each command in a fresh process")
