@@ -94,6 +94,22 @@ def test_writer_finishes_the_file_when_its_parent_is_killed(tmp_path: Path) -> N
     assert_recovered_up_to_sync(path)
 
 
+def test_a_parent_gone_before_the_writer_replied_leaves_a_finished_file_and_no_traceback(tmp_path: Path) -> None:
+    """The recorder reads the writer's READY lazily; a parent that exits first breaks the reply pipe."""
+    path = tmp_path / "early.mcap"
+    script = (f"import os, sys; sys.path.insert(0, {str(HERE)!r}); import synthetic_run as syn\n"
+              "from jsbsim_wake.record import Recorder\n"
+              "tel = syn.make_telemetry(1)\n"
+              f"rec = Recorder.open({str(path)!r}, telemetry=tel, metadata=syn.make_metadata(tel), dt_s=syn.DT_S)\n"
+              "os._exit(0)\n")
+    # stderr is shared with the writer: communicate() returns once the writer has exited too
+    proc = subprocess.run([sys.executable, "-c", script], capture_output=True, text=True, timeout=120)
+    assert proc.returncode == 0
+    assert "Traceback" not in proc.stderr, proc.stderr
+    run = load_run(path, ReadMode.SEEKING)
+    assert run.status == LOST_PARENT_REASON
+
+
 def test_writer_ignores_sigint(tmp_path: Path) -> None:
     path = tmp_path / "sigint.mcap"
     tel = syn.make_telemetry(1)

@@ -171,7 +171,12 @@ def serve(stdin: BinaryIO, reply_fd: int) -> int:
     """
 
     def reply(line: bytes) -> None:
-        os.write(reply_fd, line + b"\n")
+        try:
+            os.write(reply_fd, line + b"\n")
+        except BrokenPipeError:
+            # the parent is gone before it read the reply: its stdin reaches EOF next, and the run
+            # is finished as LOST_PARENT_REASON like any orphaned run (no traceback on its terminal)
+            pass
 
     # A writer may be started long before its run is known (WriterProcess): get the kernel ready meanwhile.
     blockfmt.load_kernel()
