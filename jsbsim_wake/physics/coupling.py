@@ -38,7 +38,7 @@ from numba import njit
 
 from jsbsim_wake.errors import InputError
 from jsbsim_wake.physics.averaging import GRADIENT_NAMES, Weighting, combine, weight_coefficients
-from jsbsim_wake.physics.frames import R_b_from_ned, R_w_from_b, matmul3, matmul3_T
+from jsbsim_wake.physics.frames import R_b_from_ned, R_w_from_b, matmul3
 from jsbsim_wake.physics.geometry import (Geometry, effective_tips_b, gradient_lengths_m,
                                           receiver_lines, sample_segments_b)
 from jsbsim_wake.physics.line_integrals import line_moments
@@ -273,41 +273,72 @@ def evaluate(rx_state, segments_b, w_alpha, w_beta, lengths_m, rate_terms, model
     out:        (12,) receives wind_b, gradients, rates (see ``OUT_*``).
     out_diag:   (n, 4) receives tau (s), Gamma (m^2/s), r_c (m) and the
                 distance from the receiver c.m. to the nearest filament (m).
+
+    The generators' Euler angles and alpha, beta become their rotation
+    matrices here; :func:`evaluate_frames` does the rest.
     """
-    R_bi = R_b_from_ned(rx_state[3], rx_state[4], rx_state[5])
+    n = gen_state.shape[0]
+    R_b_from_vl = np.empty((n, 3, 3))
+    R_w_from_vl = np.empty((n, 3, 3))
+    for g in range(n):
+        row = gen_state[g]
+        R_b_from_vl[g] = R_b_from_ned(row[GEN.PHI_RAD], row[GEN.THETA_RAD], row[GEN.PSI_RAD])
+        R_w_from_vl[g] = matmul3(R_w_from_b(row[GEN.ALPHA_RAD], row[GEN.BETA_RAD]), R_b_from_vl[g])
+    evaluate_frames(rx_state[RX.N_M:RX.D_M + 1],
+                    R_b_from_ned(rx_state[RX.PHI_RAD], rx_state[RX.THETA_RAD], rx_state[RX.PSI_RAD]),
+                    segments_b, w_alpha, w_beta, lengths_m, rate_terms, model_code, core_coefficient,
+                    viscosity_m2_s, gen_state[:, GEN.N_M:GEN.D_M + 1], R_b_from_vl, R_w_from_vl,
+                    gen_state[:, GEN.AIRSPEED_MPS], gen_state[:, GEN.GAMMA_M2_S], gen_tips_b, out, out_diag)
+
+
+@njit(cache=True)
+def evaluate_frames(rx_position_m, R_bi_from_vl, segments_b, w_alpha, w_beta, lengths_m, rate_terms,
+                    model_code, core_coefficient, viscosity_m2_s, gen_position_m, R_bk_from_vl, R_wk_from_vl,
+                    airspeed_mps, gamma_m2_s, gen_tips_b, out, out_diag):
+    """:func:`evaluate` with every pose given as a rotation matrix (compiled; the bridge's entry).
+
+    rx_position_m: (3,) receiver c.m. in the VL frame, m; R_bi_from_vl (3, 3) its NED -> body.
+    gen_position_m: (n, 3) generator c.m. in the VL frame, m; R_bk_from_vl, R_wk_from_vl:
+                (n, 3, 3) each generator's VL -> body and VL -> wind rotations (Eqs. 17-18);
+                airspeed_mps, gamma_m2_s: (n,).  The other arguments as in :func:`evaluate`.
+    """
     p0_vl = np.empty((6, 3))
     dir_vl = np.empty((6, 3))
-    receiver_lines(rx_state[:3], R_bi, segments_b, p0_vl, dir_vl)
+    receiver_lines(rx_position_m, R_bi_from_vl, segments_b, p0_vl, dir_vl)
     I0 = np.zeros((6, 3))
     I1 = np.zeros((6, 3))
     m = np.empty(4)
     tip = np.empty(3)
-    for g in range(gen_state.shape[0]):
-        row = gen_state[g]
-        R_bk = R_b_from_ned(row[3], row[4], row[5])
-        R_wk = matmul3(R_w_from_b(row[6], row[7]), R_bk)
-        V = row[8]
-        gamma = row[9]
-        sep0 = row[0] - rx_state[0]
-        sep1 = row[1] - rx_state[1]
-        sep2 = row[2] - rx_state[2]
+    M = np.empty((3, 3))
+    for g in range(gen_position_m.shape[0]):
+        R_bk = R_bk_from_vl[g]
+        R_wk = R_wk_from_vl[g]
+        V = airspeed_mps[g]
+        gamma = gamma_m2_s[g]
+        sep0 = gen_position_m[g, 0] - rx_position_m[0]
+        sep1 = gen_position_m[g, 1] - rx_position_m[1]
+        sep2 = gen_position_m[g, 2] - rx_position_m[2]
         tau = (sep0 * R_wk[0, 0] + sep1 * R_wk[0, 1] + sep2 * R_wk[0, 2]) / V
         family, rc, c = core_parameters(model_code, core_coefficient, viscosity_m2_s, tau, gamma)
-        out_diag[g, 0] = tau
-        out_diag[g, 1] = gamma
-        out_diag[g, 2] = rc
+        out_diag[g, DIAG.TAU_S] = tau
+        out_diag[g, DIAG.GAMMA_M2_S] = gamma
+        out_diag[g, DIAG.CORE_RADIUS_M] = rc
         # M maps the generator's wind frame to the receiver's body frame (Eq. 24)
-        M = matmul3_T(R_bi, R_wk)
+        for i in range(3):
+            for j in range(3):
+                M[i, j] = R_bi_from_vl[i, 0] * R_wk[j, 0] + R_bi_from_vl[i, 1] * R_wk[j, 1] \
+                    + R_bi_from_vl[i, 2] * R_wk[j, 2]
         dist = np.inf
         for f in range(2):
             for j in range(3):
-                tip[j] = row[j] + (R_bk[0, j] * gen_tips_b[g, f, 0] + R_bk[1, j] * gen_tips_b[g, f, 1]
-                                   + R_bk[2, j] * gen_tips_b[g, f, 2])
+                tip[j] = gen_position_m[g, j] + (R_bk[0, j] * gen_tips_b[g, f, 0]
+                                                 + R_bk[1, j] * gen_tips_b[g, f, 1]
+                                                 + R_bk[2, j] * gen_tips_b[g, f, 2])
             cy = 0.0
             cz = 0.0
             for j in range(3):
-                cy += R_wk[1, j] * (rx_state[j] - tip[j])
-                cz += R_wk[2, j] * (rx_state[j] - tip[j])
+                cy += R_wk[1, j] * (rx_position_m[j] - tip[j])
+                cz += R_wk[2, j] * (rx_position_m[j] - tip[j])
             dist = min(dist, math.sqrt(cy * cy + cz * cz))
             if tau <= 0.0:
                 continue
@@ -334,7 +365,7 @@ def evaluate(rx_state, segments_b, w_alpha, w_beta, lengths_m, rate_terms, model
                 for j in range(3):
                     I0[k, j] += M[j, 1] * u0y + M[j, 2] * u0z
                     I1[k, j] += M[j, 1] * u1y + M[j, 2] * u1z
-        out_diag[g, 3] = dist
+        out_diag[g, DIAG.FILAMENT_DIST_M] = dist
     combine(I0, I1, w_alpha, w_beta, lengths_m, rate_terms, out)
 
 

@@ -21,9 +21,8 @@ from enum import IntEnum
 import numpy as np
 from numba import njit
 
-from jsbsim_wake.physics.coupling import DIAG_SIZE, GEN, GEN_STATE_SIZE, OUT, OUT_SIZE, RX, evaluate
-from jsbsim_wake.physics.frames import (R_b_from_ned, euler_from_R_b_from_ned, matmul3, matmul3_T,
-                                        matTvec3, matvec3)
+from jsbsim_wake.physics.coupling import DIAG_SIZE, OUT, OUT_SIZE, evaluate_frames
+from jsbsim_wake.physics.frames import R_b_from_ned, R_w_from_b, matmul3, matmul3_T, matTvec3, matvec3
 from jsbsim_wake.physics.geodesy import R_ned_from_ecef
 from jsbsim_wake.sim.telemetry import AC, N_PAIR
 from jsbsim_wake.units import FT_PER_M, KG_M3_PER_SLUG_FT3, KG_PER_LB, M_PER_FT, N_PER_LBF
@@ -63,7 +62,6 @@ class RAW(IntEnum):
 
 
 N_RAW = len(RAW)
-RX_STATE_SIZE = len(RX)
 
 
 @njit(cache=True)
@@ -100,60 +98,67 @@ def bridge_step(raw, origin_ecef_m, R_ned0_from_ecef, tips_b, effective_span_m, 
         rho = raw[k, RAW.RHO_SLUG_FT3] * KG_M3_PER_SLUG_FT3
         lift = raw[k, RAW.LIFT_LBF] * N_PER_LBF
         gamma[k] = lift / (rho * V * effective_span_m[k]) if V > 0.0 and rho > 0.0 else 0.0
-    # every generator ahead of a receiver in one evaluate() call: its sample lines, and the averaging of
-    # the integrals over them, are computed once per receiver, not once per pair
+    # body -> wind of every aircraft, once: a generator's wind frame in a receiver's NED is this
+    # times its body frame there
+    R_w_from_b_all = np.empty((n, 3, 3))
+    for k in range(n):
+        R_w_from_b_all[k] = R_w_from_b(raw[k, RAW.ALPHA_RAD], raw[k, RAW.BETA_RAD])
+    # every generator ahead of a receiver in one evaluate_frames() call: its sample lines, and the
+    # averaging of the integrals over them, are computed once per receiver, not once per pair; poses
+    # go in as rotation matrices (no Euler round trip per pair)
     acc = np.empty(OUT_SIZE)
     diag = np.empty((n, DIAG_SIZE))
-    rx_state = np.zeros(RX_STATE_SIZE)
-    gen_state = np.empty((n, GEN_STATE_SIZE))
+    rx_position = np.zeros(3)
+    gen_position = np.empty((n, 3))
+    gen_R_b = np.empty((n, 3, 3))
+    gen_R_w = np.empty((n, 3, 3))
+    gen_V = np.empty(n)
+    gen_gamma = np.empty(n)
     gen_tips = np.empty((n, 2, 3))
     gen_of = np.empty(n, dtype=np.int64)
-    x_w_b = np.empty(3)
+    d_ecef = np.empty(3)
     for i in range(n):
         R_bi = R_b_from_ned(raw[i, RAW.PHI_RAD], raw[i, RAW.THETA_RAD], raw[i, RAW.PSI_RAD])
-        rx_state[RX.PHI_RAD] = raw[i, RAW.PHI_RAD]
-        rx_state[RX.THETA_RAD] = raw[i, RAW.THETA_RAD]
-        rx_state[RX.PSI_RAD] = raw[i, RAW.PSI_RAD]
+        R_ned_i = R_ned_from_ecef_all[i]
         n_gen = 0
         for k in range(n):
             for c in range(N_PAIR):
                 tel_pairs[i, k, c] = np.nan
             if k == i or not wake_on:
                 continue
-            rel = matvec3(R_ned_from_ecef_all[i], ecef[k] - ecef[i])
-            R_bk_in_ned_i = matmul3_T(R_b_from_ecef[k], R_ned_from_ecef_all[i])
             V_k = raw[k, RAW.VT_FPS] * M_PER_FT
-            # vortex age first: a generator that is not ahead induces nothing (pairs stay NaN)
-            ca, sa = math.cos(raw[k, RAW.ALPHA_RAD]), math.sin(raw[k, RAW.ALPHA_RAD])
-            cb, sb = math.cos(raw[k, RAW.BETA_RAD]), math.sin(raw[k, RAW.BETA_RAD])
-            x_w_b[0] = ca * cb
-            x_w_b[1] = sb
-            x_w_b[2] = sa * cb
-            x_w = matTvec3(R_bk_in_ned_i, x_w_b)
-            if V_k <= 0.0 or rel[0] * x_w[0] + rel[1] * x_w[1] + rel[2] * x_w[2] <= 0.0:
+            if V_k <= 0.0:
                 continue
-            phi, theta, psi = euler_from_R_b_from_ned(R_bk_in_ned_i)
-            g = gen_state[n_gen]
-            g[GEN.N_M] = rel[0]
-            g[GEN.E_M] = rel[1]
-            g[GEN.D_M] = rel[2]
-            g[GEN.PHI_RAD] = phi
-            g[GEN.THETA_RAD] = theta
-            g[GEN.PSI_RAD] = psi
-            g[GEN.ALPHA_RAD] = raw[k, RAW.ALPHA_RAD]
-            g[GEN.BETA_RAD] = raw[k, RAW.BETA_RAD]
-            g[GEN.AIRSPEED_MPS] = V_k
-            g[GEN.GAMMA_M2_S] = gamma[k]
+            Rb = gen_R_b[n_gen]
+            Rw = gen_R_w[n_gen]
+            pos = gen_position[n_gen]
+            for j in range(3):
+                d_ecef[j] = ecef[k, j] - ecef[i, j]
+            for a in range(3):
+                pos[a] = R_ned_i[a, 0] * d_ecef[0] + R_ned_i[a, 1] * d_ecef[1] + R_ned_i[a, 2] * d_ecef[2]
+                for b in range(3):     # body k from NED i = (body k from ECEF) (NED i from ECEF)^T
+                    Rb[a, b] = (R_b_from_ecef[k, a, 0] * R_ned_i[b, 0] + R_b_from_ecef[k, a, 1] * R_ned_i[b, 1]
+                                + R_b_from_ecef[k, a, 2] * R_ned_i[b, 2])
+            Rwb = R_w_from_b_all[k]
+            for a in range(3):
+                for b in range(3):
+                    Rw[a, b] = Rwb[a, 0] * Rb[0, b] + Rwb[a, 1] * Rb[1, b] + Rwb[a, 2] * Rb[2, b]
+            # vortex age first: a generator that is not ahead induces nothing (pairs stay NaN)
+            if pos[0] * Rw[0, 0] + pos[1] * Rw[0, 1] + pos[2] * Rw[0, 2] <= 0.0:
+                continue
+            gen_V[n_gen] = V_k
+            gen_gamma[n_gen] = gamma[k]
             gen_tips[n_gen] = tips_b[k]
             gen_of[n_gen] = k
             n_gen += 1
         if n_gen == 0:
             acc[:] = 0.0
         else:
-            # contributions superpose (a generator with tau <= 0 adds nothing inside evaluate)
-            evaluate(rx_state, segments_b[i], w_alpha[i], w_beta[i], lengths_m[i], rate_terms,
-                     model_code, core_coefficient, viscosity_m2_s, gen_state[:n_gen], gen_tips[:n_gen], acc,
-                     diag[:n_gen])
+            # contributions superpose (a generator with tau <= 0 adds nothing inside evaluate_frames)
+            evaluate_frames(rx_position, R_bi, segments_b[i], w_alpha[i], w_beta[i], lengths_m[i], rate_terms,
+                            model_code, core_coefficient, viscosity_m2_s, gen_position[:n_gen], gen_R_b[:n_gen],
+                            gen_R_w[:n_gen], gen_V[:n_gen], gen_gamma[:n_gen], gen_tips[:n_gen], acc,
+                            diag[:n_gen])
             for g_row in range(n_gen):
                 for c in range(N_PAIR):
                     tel_pairs[i, gen_of[g_row], c] = diag[g_row, c]
