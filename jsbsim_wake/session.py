@@ -34,6 +34,7 @@ import numpy as np
 
 from jsbsim_wake.control.signals import Controls
 from jsbsim_wake.errors import InputError
+from jsbsim_wake.jsbsim_io.pool import FdmPool
 from jsbsim_wake.scenario import Scenario, load_scenario
 from jsbsim_wake.sim.loop import StepLoop
 from jsbsim_wake.sim.observation import Observation
@@ -72,9 +73,11 @@ class Session:
         if speed is None and (stream is not None or live is not None):
             speed = 1.0
         self._out = None if out is None else Path(out)
+        # episodes after the first fly the FDMs of the one before, reset bit for bit to a fresh load
+        self._fdms = FdmPool()
         self._options = RunOptions(duration_s=duration_s, wake=wake, out_path=self._out,
                                    record_rate_hz=record_rate_hz, stream=stream, speed=speed, verbose=verbose,
-                                   live=live)
+                                   live=live, fdm_pool=self._fdms)
         self.names: tuple[str, ...] = tuple(a.name for a in self.scenario.aircraft)
         self._index = {n: i for i, n in enumerate(self.names)}
         self._episode = 0
@@ -88,8 +91,9 @@ class Session:
         """Trim every aircraft and return the first observations.
 
         ``seed`` replaces the scenario's turbulence seed for this episode (the
-        same seed gives the same episode bit for bit: every episode loads its
-        FDMs afresh).  A reset while an episode runs ends it ("reset").  A
+        same seed gives the same episode bit for bit: an episode flies the
+        previous episode's FDMs reset exactly to a fresh load's state, see
+        :class:`~jsbsim_wake.jsbsim_io.pool.FdmPool`, or loads new ones after a fault).  A reset while an episode runs ends it ("reset").  A
         session served live to Foxglove flies one episode (its server keeps
         the port for its clients a moment after the episode).
         """
@@ -100,7 +104,8 @@ class Session:
             if self._options.live is not None:
                 raise InputError("reset: a session served live to Foxglove flies one episode; "
                                  "open a new Session for the next")
-            self._loop.interrupt("reset")
+            # a healthy episode's FDMs fly the next one (a faulted one's were dropped when it stopped)
+            self._loop.interrupt("reset", fdms_reusable=True)
             self._episode += 1
             self._loop = StepLoop(self.scenario, self._episode_options())
         self._fresh = False
@@ -176,6 +181,11 @@ class Session:
     def summary(self) -> RunSummary | None:
         """The episode's summary once it is done."""
         return None if self._loop is None else self._loop.summary
+
+    @property
+    def fdm_pool(self) -> FdmPool:
+        """The FDMs kept between episodes (``loaded`` and ``reused`` count them)."""
+        return self._fdms
 
     @property
     def loop(self) -> StepLoop:

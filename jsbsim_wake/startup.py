@@ -32,7 +32,7 @@ _DEFERRED = "scipy.linalg"
 
 #: One kernel of each compiled module a run needs: (source relative to the package, function).
 _RUN_KERNELS: tuple[tuple[str, str], ...] = (("sim/bridge.py", "bridge_step"),
-                                             ("physics/coupling.py", "evaluate"))
+                                             ("physics/coupling.py", "evaluate_frames"))
 
 COLD_CACHE_MESSAGE = "jsbsim-wake: compiling the kernels once, about 15 s (they are cached for later runs)"
 

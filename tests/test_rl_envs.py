@@ -171,6 +171,31 @@ def test_reset_with_a_seed_repeats_the_episode_bit_for_bit() -> None:
     np.testing.assert_array_equal(ra, rc)
     assert sa == sc_ != sb                           # the turbulence seed derives from the reset seed
     assert not np.array_equal(a, b)
+    pool = env.flight.session.fdm_pool
+    assert (pool.loaded, pool.reused) == (2, 4)      # episodes 2 and 3 flew episode 1's two FDMs
+
+
+def test_a_reset_mid_episode_gives_its_fdms_to_the_next_bit_for_bit() -> None:
+    """An episode cut short by reset() hands its FDMs on; the next equals one on fresh FDMs."""
+
+    def fly(session: jw.Session, seed: int, steps: int | None = None) -> np.ndarray:
+        obs = session.reset(seed=seed)
+        trace = [np.concatenate([o.position_ned_m, o.euler_rad, [o.thrust_n]]) for o in obs.values()]
+        while not session.done and (steps is None or steps > 0):
+            obs = session.step()
+            trace += [np.concatenate([o.position_ned_m, o.euler_rad, [o.thrust_n]]) for o in obs.values()]
+            steps = None if steps is None else steps - 1
+        return np.array(trace)
+
+    fresh = jw.Session("formation", duration_s=1.0)
+    reference = fly(fresh, 3)
+    fresh.close()
+    s = jw.Session("formation", duration_s=1.0)
+    fly(s, 7, steps=50)                              # cut short at 0.42 s
+    again = fly(s, 3)
+    s.close()
+    assert s.fdm_pool.reused == 2 and s.fdm_pool.loaded == 2
+    np.testing.assert_array_equal(again, reference)
 
 
 # -------------------------------------------------------------- residuals

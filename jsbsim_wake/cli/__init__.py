@@ -80,8 +80,12 @@ def _dispatch(argv: list[str], writers: EarlyWriter | None) -> int:
     parser = build_parser()
     args = parser.parse_args(argv)
     args.writer_factory = writers
-    if args.command in _COMPILING and kernel_cache_is_cold():
-        print(COLD_CACHE_MESSAGE, file=sys.stderr, flush=True)
+    cold = args.command in _COMPILING and kernel_cache_is_cold()
+    announce = (lambda: print(COLD_CACHE_MESSAGE, file=sys.stderr, flush=True)) if cold else None
+    if args.command == "run":
+        args.before_build = announce      # after the scenario's checks: bad input stays one line
+    elif announce is not None:
+        announce()
     try:
         return int(args.func(args) or 0)
     except InputError as exc:

@@ -68,7 +68,7 @@ def run(args: argparse.Namespace) -> int:
     options = RunOptions(duration_s=args.duration, wake=not args.no_wake, out_path=out,
                          record_rate_hz=args.record_rate, visual_rate_hz=args.visual_rate,
                          writer_factory=getattr(args, "writer_factory", None), stream=stream, speed=speed,
-                         verbose=args.verbose, live=live)
+                         verbose=args.verbose, live=live, before_build=getattr(args, "before_build", None))
     runner = Runner(scenario, options)
     if runner.live_url is not None and not args.quiet:
         print(f"foxglove: serving {runner.live_url} (Foxglove: Open connection -> Foxglove WebSocket)",

@@ -105,6 +105,8 @@ class StepLoop:
             # the live server's start-up (SDK, compiled kernel) overlaps the FDM loading
             from jsbsim_wake.live.sink import LiveProcess
             self._live_process = LiveProcess()
+        if options.before_build is not None:
+            options.before_build()
         try:
             self._build()
         except BaseException:
@@ -313,10 +315,15 @@ class StepLoop:
             self.interrupt()
         return self.finish()
 
-    def interrupt(self, reason: str = "interrupted") -> None:
-        """Stop now (e.g. on Ctrl-C), keeping everything recorded."""
+    def interrupt(self, reason: str = "interrupted", *, fdms_reusable: bool = False) -> None:
+        """Stop now (e.g. on Ctrl-C), keeping everything recorded.
+
+        ``fdms_reusable``: the FDMs are sound (the caller ends a healthy episode early,
+        as a reset does), so an :class:`~jsbsim_wake.jsbsim_io.pool.FdmPool` may hand
+        them out again; otherwise an interrupted run's FDMs are dropped like a faulted one's.
+        """
         if not self.done:
-            self._stop(reason, False)
+            self._stop(reason, False, fdms_reusable=fdms_reusable)
 
     def finish(self) -> RunSummary:
         """Stop (if still running: "stopped by the caller") and return the summary."""
@@ -507,7 +514,7 @@ class StepLoop:
                                    f"(limit {limits.max_separation_m:.0f} m)", t)
 
     # ------------------------------------------------------------------ stop
-    def _stop(self, reason: str, ok: bool) -> None:
+    def _stop(self, reason: str, ok: bool, fdms_reusable: bool = False) -> None:
         """Finish the outputs and make the summary (once)."""
         if self.done:
             return
@@ -538,7 +545,7 @@ class StepLoop:
         pool = self.options.fdm_pool
         if pool is not None:      # a clean run's FDMs fly again; a faulted run's are dropped
             for v in self.sim.vehicles:
-                (pool.release if ok else pool.discard)(v.model)
+                (pool.release if ok or fdms_reusable else pool.discard)(v.model)
         self.summary = summarise(
             scenario=self.scenario.name, reason=reason, ok=ok, wall_time_s=time.perf_counter() - self._wall0,
             dt_s=dt, history=self.history, names=self.sim.telemetry.names, solo=getattr(self, "solo", {}),

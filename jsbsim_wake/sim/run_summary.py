@@ -6,6 +6,7 @@ the run's full-rate history by :func:`~jsbsim_wake.sim.summary.summarise`.
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -30,6 +31,9 @@ class RunOptions:
     verbose: bool = False
     #: jsbsim_wake.jsbsim_io.pool.FdmPool: take the FDMs from it and give them back after a clean run
     fdm_pool: object | None = None
+    #: called once the run's inputs are checked, before its FDMs load and its kernels compile (the
+    #: command line's first-run notice: bad input is then still one line)
+    before_build: Callable[[], None] | None = None
 
 
 def model_text(sc: Scenario, opts: RunOptions) -> str:
