@@ -18,7 +18,7 @@ def test_echelon_pairs_are_every_generator_ahead():
     for f in r.formations:
         assert all(math.isfinite(x) and x > 0 for x in (f.loop_us, f.sense_us, f.floor_us, f.bare_us))
         assert f.sense_us < f.loop_us          # a part of the same steps, timed inside them
-        assert math.isclose(f.realtime_factor * f.loop_us * 1e-6, 1 / 120)
+        assert math.isclose(f.realtime_factor * f.loop_us * 1e-6, f.dt_s)
     assert math.isclose(r.marginal_us_per_aircraft, r.formations[1].loop_us - r.formations[0].loop_us)
 
 

@@ -36,7 +36,6 @@ from jsbsim_wake.tomlfile import read_named_toml
 SIZES = (2, 4, 8)
 #: the bundled formation reported beside the echelons
 V_FORMATION = "v-formation"
-STEP_S = 1.0 / 120.0
 
 
 @dataclass(frozen=True)
@@ -50,15 +49,16 @@ class FormationCost:
     sense_us: float             #: of which the sensed half: reads, wake pairs, scripts, autopilots
     floor_us: float             #: the FDMs' run() and the property reads and writes alone
     bare_us: float              #: the FDMs' run() alone
+    dt_s: float                 #: the scenario's step
 
     @property
     def realtime_factor(self) -> float:
-        return STEP_S / (self.loop_us * 1e-6)
+        return self.dt_s / (self.loop_us * 1e-6)
 
     @property
     def floor_realtime_factor(self) -> float:
         """The most real time any wake code could reach with these FDMs through the binding."""
-        return STEP_S / (self.floor_us * 1e-6)
+        return self.dt_s / (self.floor_us * 1e-6)
 
 
 @dataclass(frozen=True)
@@ -139,18 +139,19 @@ def _measure(sc: Scenario, tmp: Path, steps: int, repeats: int) -> FormationCost
     loop.finish()
     bare.finish()
     med = lambda x: float(np.median(x))  # noqa: E731
-    return FormationCost(sc.name, len(sc.aircraft), pairs, med(lt), med(st), med(ft), med(bt))
+    return FormationCost(sc.name, len(sc.aircraft), pairs, med(lt), med(st), med(ft), med(bt), sc.dt_s)
 
 
 def run(sizes: tuple[int, ...] = SIZES, steps: int = 240, repeats: int = 5,
         v_formation: bool = True) -> ScalingBench:
     """Echelons of ``sizes`` aircraft, then the bundled V (``v_formation``); see the module docstring."""
-    duration_s = (steps * (repeats + 1) + 120) * STEP_S + 1.0
-    scenarios = [echelon(n, duration_s=duration_s) for n in sizes]
+    n_steps = steps * (repeats + 1) + 120          # the blocks, and the 120 settling steps before them
+    dt_s = echelon(2).dt_s
+    scenarios = [echelon(n, duration_s=n_steps * dt_s + 1.0) for n in sizes]
     if v_formation:
         v = load_scenario(V_FORMATION)
-        if v.duration_s < duration_s:
-            raise RuntimeError(f"bench: {V_FORMATION} is shorter than {duration_s:.0f} s")
+        if v.duration_s < n_steps * v.dt_s:
+            raise RuntimeError(f"bench: {V_FORMATION} is shorter than {n_steps * v.dt_s:.0f} s")
         scenarios.append(v)
     with tempfile.TemporaryDirectory(prefix="jsbsim-wake-scaling-") as tmp:
         costs = tuple(_measure(sc, Path(tmp), steps, repeats) for sc in scenarios)
