@@ -93,9 +93,10 @@ class Session:
         ``seed`` replaces the scenario's turbulence seed for this episode (the
         same seed gives the same episode bit for bit: an episode flies the
         previous episode's FDMs reset exactly to a fresh load's state, see
-        :class:`~jsbsim_wake.jsbsim_io.pool.FdmPool`, or loads new ones after a fault).  A reset while an episode runs ends it ("reset").  A
-        session served live to Foxglove flies one episode (its server keeps
-        the port for its clients a moment after the episode).
+        :class:`~jsbsim_wake.jsbsim_io.pool.FdmPool`, or loads new ones after
+        a fault).  A reset while an episode runs ends it ("reset").  A session
+        served live to Foxglove flies one episode (its server keeps the port
+        for its clients a moment after the episode).
         """
         assert self._loop is not None
         if seed is not None and (isinstance(seed, bool) or not isinstance(seed, (int, np.integer)) or seed < 0):
