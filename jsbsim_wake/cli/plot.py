@@ -3,7 +3,6 @@
 from __future__ import annotations
 
 import argparse
-import importlib.util
 from pathlib import Path
 
 import numpy as np
@@ -71,8 +70,8 @@ def plot_run(run: Run, output: Path) -> None:
 
 
 def run(args: argparse.Namespace) -> int:
-    if importlib.util.find_spec("matplotlib") is None:
-        raise InputError("plot: matplotlib is not installed (pip install 'jsbsim-wake[plot]')")
+    from jsbsim_wake.paper.figures import check_pyplot
+    check_pyplot()
     output = check_file(args.output, "-o")
     if not output.parent.is_dir():
         raise InputError(f"-o {output}: directory {output.parent} does not exist")

@@ -22,11 +22,18 @@ STYLES = {1: ("C0", "--"), 2: ("C1", "-"), 3: ("C2", "--"), 4: ("C3", "-"),
           5: ("C4", "-."), 6: ("C5", ":")}
 
 
+def check_pyplot() -> None:
+    """InputError unless matplotlib is installed, without importing it (cheap: a check before work)."""
+    import importlib.util
+
+    if importlib.util.find_spec("matplotlib") is None:
+        raise InputError("matplotlib: not installed (pip install 'jsbsim-wake[plot]')")
+
+
 def require_pyplot():
-    try:
-        import matplotlib
-    except ImportError:
-        raise InputError("matplotlib: not installed (pip install 'jsbsim-wake[plot]')") from None
+    """matplotlib.pyplot on the Agg backend; InputError (see :func:`check_pyplot`) when it is missing."""
+    check_pyplot()
+    import matplotlib
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
     return plt

@@ -38,7 +38,7 @@ from numba import njit
 
 from jsbsim_wake.errors import InputError
 from jsbsim_wake.physics.averaging import GRADIENT_NAMES, Weighting, combine, weight_coefficients
-from jsbsim_wake.physics.frames import R_b_from_ned, R_w_from_b, matmul3
+from jsbsim_wake.physics.frames import R_b_from_ned, R_w_from_b, matmul3, matmul3_T_into
 from jsbsim_wake.physics.geometry import (Geometry, effective_tips_b, gradient_lengths_m,
                                           receiver_lines, sample_segments_b)
 from jsbsim_wake.physics.line_integrals import line_moments
@@ -324,10 +324,7 @@ def evaluate_frames(rx_position_m, R_bi_from_vl, segments_b, w_alpha, w_beta, le
         out_diag[g, DIAG.GAMMA_M2_S] = gamma
         out_diag[g, DIAG.CORE_RADIUS_M] = rc
         # M maps the generator's wind frame to the receiver's body frame (Eq. 24)
-        for i in range(3):
-            for j in range(3):
-                M[i, j] = R_bi_from_vl[i, 0] * R_wk[j, 0] + R_bi_from_vl[i, 1] * R_wk[j, 1] \
-                    + R_bi_from_vl[i, 2] * R_wk[j, 2]
+        matmul3_T_into(R_bi_from_vl, R_wk, M)
         dist = np.inf
         for f in range(2):
             for j in range(3):

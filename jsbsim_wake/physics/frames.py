@@ -69,31 +69,49 @@ def R_w_from_b(alpha_rad: float, beta_rad: float) -> np.ndarray:
 
 
 @njit(cache=True, inline="always")
-def matmul3(A: np.ndarray, B: np.ndarray) -> np.ndarray:
-    """A @ B for (3, 3) matrices, without a BLAS call (small-matrix hot path)."""
-    C = np.empty((3, 3))
+def matmul3_into(A: np.ndarray, B: np.ndarray, C: np.ndarray) -> None:
+    """C = A @ B for (3, 3) matrices, into a given C (no allocation: the per-pair hot path)."""
     for i in range(3):
         for j in range(3):
             C[i, j] = A[i, 0] * B[0, j] + A[i, 1] * B[1, j] + A[i, 2] * B[2, j]
+
+
+@njit(cache=True, inline="always")
+def matmul3(A: np.ndarray, B: np.ndarray) -> np.ndarray:
+    """A @ B for (3, 3) matrices, without a BLAS call (small-matrix hot path)."""
+    C = np.empty((3, 3))
+    matmul3_into(A, B, C)
     return C
+
+
+@njit(cache=True, inline="always")
+def matmul3_T_into(A: np.ndarray, B: np.ndarray, C: np.ndarray) -> None:
+    """C = A @ B.T for (3, 3) matrices, into a given C (no allocation)."""
+    for i in range(3):
+        for j in range(3):
+            C[i, j] = A[i, 0] * B[j, 0] + A[i, 1] * B[j, 1] + A[i, 2] * B[j, 2]
 
 
 @njit(cache=True, inline="always")
 def matmul3_T(A: np.ndarray, B: np.ndarray) -> np.ndarray:
     """A @ B.T for (3, 3) matrices."""
     C = np.empty((3, 3))
-    for i in range(3):
-        for j in range(3):
-            C[i, j] = A[i, 0] * B[j, 0] + A[i, 1] * B[j, 1] + A[i, 2] * B[j, 2]
+    matmul3_T_into(A, B, C)
     return C
+
+
+@njit(cache=True, inline="always")
+def matvec3_into(A: np.ndarray, x: np.ndarray, y: np.ndarray) -> None:
+    """y = A @ x for a (3, 3) matrix and (3,) vectors, into a given y (no allocation)."""
+    for i in range(3):
+        y[i] = A[i, 0] * x[0] + A[i, 1] * x[1] + A[i, 2] * x[2]
 
 
 @njit(cache=True, inline="always")
 def matvec3(A: np.ndarray, x: np.ndarray) -> np.ndarray:
     """A @ x for a (3, 3) matrix and a (3,) vector."""
     y = np.empty(3)
-    for i in range(3):
-        y[i] = A[i, 0] * x[0] + A[i, 1] * x[1] + A[i, 2] * x[2]
+    matvec3_into(A, x, y)
     return y
 
 

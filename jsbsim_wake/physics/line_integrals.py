@@ -23,9 +23,10 @@ Methods
   polynomial, so Gauss-Legendre is used there instead, with as few points as
   keep its error bound rho^-2n below 4e-15: 8 points for rho > 8, 6 for
   rho > 16, 4 for rho > 64 (most lines of a formation are that far from a
-  filament; the test is three ellipse inequalities, no square root).  For hvm with the filament exactly on the
-  line the result is the Cauchy principal value; with the filament on a line's
-  end point it is infinite, as the model is.
+  filament; the test is three ellipse inequalities, no square root).  For
+  hvm with the filament exactly on the line the result is the Cauchy
+  principal value; with the filament on a line's end point it is infinite,
+  as the model is.
 * **Gaussian family** (lamb_oseen, modified_hvm, kurylowich): outside the
   window ``r^2 < 36 R^2`` the core factor is 1 to within e^-36, so the exact
   hvm closed form applies.  Inside, the integrand is entire and varies on the
@@ -34,8 +35,8 @@ Methods
   points on pieces up to 2 R, 6 up to 1 R, 4 up to 0.2 R (a wide, aged core
   seen along a short line), each below 1.5e-9 relative error for every offset
   of the piece from the core.  A narrow core can therefore never be stepped
-  over.  Where r^2 > R^2, 1 - e^-x is taken with exp (no cancellation there),
-  which costs a third of expm1.
+  over.  Where r^2 > R^2, 1 - e^-x is taken with exp, the cheaper call (no
+  cancellation there).
 """
 
 from __future__ import annotations

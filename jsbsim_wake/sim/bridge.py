@@ -22,7 +22,8 @@ import numpy as np
 from numba import njit
 
 from jsbsim_wake.physics.coupling import DIAG_SIZE, OUT, OUT_SIZE, evaluate_frames
-from jsbsim_wake.physics.frames import R_b_from_ned, R_w_from_b, matmul3, matmul3_T, matTvec3, matvec3
+from jsbsim_wake.physics.frames import (R_b_from_ned, R_w_from_b, matmul3, matmul3_into, matmul3_T,
+                                        matmul3_T_into, matTvec3, matvec3, matvec3_into)
 from jsbsim_wake.physics.geodesy import R_ned_from_ecef
 from jsbsim_wake.sim.telemetry import AC, N_PAIR
 from jsbsim_wake.units import FT_PER_M, KG_M3_PER_SLUG_FT3, KG_PER_LB, M_PER_FT, N_PER_LBF
@@ -134,15 +135,10 @@ def bridge_step(raw, origin_ecef_m, R_ned0_from_ecef, tips_b, effective_span_m, 
             pos = gen_position[n_gen]
             for j in range(3):
                 d_ecef[j] = ecef[k, j] - ecef[i, j]
-            for a in range(3):
-                pos[a] = R_ned_i[a, 0] * d_ecef[0] + R_ned_i[a, 1] * d_ecef[1] + R_ned_i[a, 2] * d_ecef[2]
-                for b in range(3):     # body k from NED i = (body k from ECEF) (NED i from ECEF)^T
-                    Rb[a, b] = (R_b_from_ecef[k, a, 0] * R_ned_i[b, 0] + R_b_from_ecef[k, a, 1] * R_ned_i[b, 1]
-                                + R_b_from_ecef[k, a, 2] * R_ned_i[b, 2])
-            Rwb = R_w_from_b_all[k]
-            for a in range(3):
-                for b in range(3):
-                    Rw[a, b] = Rwb[a, 0] * Rb[0, b] + Rwb[a, 1] * Rb[1, b] + Rwb[a, 2] * Rb[2, b]
+            matvec3_into(R_ned_i, d_ecef, pos)
+            # body k from NED i = (body k from ECEF) (NED i from ECEF)^T; wind k = (wind from body) body k
+            matmul3_T_into(R_b_from_ecef[k], R_ned_i, Rb)
+            matmul3_into(R_w_from_b_all[k], Rb, Rw)
             # vortex age first: a generator that is not ahead induces nothing (pairs stay NaN)
             if pos[0] * Rw[0, 0] + pos[1] * Rw[0, 1] + pos[2] * Rw[0, 2] <= 0.0:
                 continue

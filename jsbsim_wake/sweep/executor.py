@@ -17,7 +17,6 @@ Recordings (``keep = "mcap"``) are written by this process under
 
 from __future__ import annotations
 
-import importlib.util
 import logging
 import os
 import sys
@@ -178,6 +177,7 @@ def _dask_client(options: ExecOptions, first: Batch,
                                    silence_logs=logging.CRITICAL)
         client = Client(cluster)
         where = "local cluster"
+
     def close() -> None:
         client.close()
         if cluster is not None:
@@ -247,8 +247,9 @@ def run_sweep(spec: SweepSpec, options: ExecOptions) -> SweepResult:
     out_dir = Path(options.out_dir)
     if out_dir.exists() and not out_dir.is_dir():
         raise InputError(f"--out: {str(out_dir)!r} exists and is not a directory")
-    if spec.plots and importlib.util.find_spec("matplotlib") is None:   # imported when the plots are drawn
-        raise InputError("matplotlib: not installed (pip install 'jsbsim-wake[plot]')")
+    if spec.plots:                       # matplotlib itself is imported when the plots are drawn
+        from jsbsim_wake.paper.figures import check_pyplot
+        check_pyplot()
     runs = list(spec.runs[:options.limit] if options.limit else spec.runs)
     wall0 = time.perf_counter()
     journal = Journal(out_dir)

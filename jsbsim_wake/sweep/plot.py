@@ -15,10 +15,10 @@ from typing import Any
 
 import numpy as np
 
-from jsbsim_wake.paper.figures import require_pyplot
+from jsbsim_wake.paper.figures import check_pyplot, require_pyplot
 from jsbsim_wake.sweep.spec import PlotSpec, SweepSpec
 
-__all__ = ["require_pyplot", "heatmap_grid", "write_heatmaps"]
+__all__ = ["check_pyplot", "require_pyplot", "heatmap_grid", "write_heatmaps"]
 
 
 def heatmap_grid(plot: PlotSpec, columns: dict[str, list[Any]]

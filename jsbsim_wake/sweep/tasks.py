@@ -19,6 +19,7 @@ sent back: the run is then ``failed`` with that reason (its metrics are kept).
 
 from __future__ import annotations
 
+import functools
 import json
 import math
 import tempfile
@@ -126,14 +127,10 @@ class _ProcessCache:
         self.writers = WriterPool()     # keep = "mcap": one writer process serves run after run
 
 
-_CACHE: _ProcessCache | None = None
-
-
+@functools.cache
 def _process_cache() -> _ProcessCache:
-    global _CACHE
-    if _CACHE is None:
-        _CACHE = _ProcessCache()
-    return _CACHE
+    """This process's cache, made on first use."""
+    return _ProcessCache()
 
 
 def _simulate(run: RunSpec, job: DynamicRun, metrics: tuple[MetricSpec, ...],
