@@ -41,7 +41,7 @@ from jsbsim_wake.sim.loop import StepLoop
 from jsbsim_wake.sim.observation import Observation
 from jsbsim_wake.sim.run_summary import RunOptions
 from jsbsim_wake.sim.summary import RunSummary
-from jsbsim_wake.sim.telemetry import AC
+from jsbsim_wake.telemetry import AC
 
 Actions = Mapping[str, Controls]
 
@@ -147,10 +147,8 @@ class Session:
         rows = tel.aircraft.copy()
         builtin = loop.builtin_controls.copy()
         out = {}
-        autopilots = getattr(loop, "autopilots", None)
         for i, name in enumerate(self.names):
-            L = tel.leader_index[i]
-            rate = None if L < 0 or autopilots is None else autopilots.relative_rate_mps(i, L)
+            rate = None if tel.leader_index[i] < 0 else rows[i, AC.REL_X_RATE_MPS:AC.REL_Z_RATE_MPS + 1].copy()
             out[name] = Observation(name, rows[i], builtin[i], rate)
         return out
 

@@ -34,7 +34,7 @@ _PROBING_MODULE = "numba.np.arraymath"
 _DEFERRED = "scipy.linalg"
 
 #: One kernel of each compiled module a run needs: (source relative to the package, function).
-_RUN_KERNELS: tuple[tuple[str, str], ...] = (("sim/bridge.py", "bridge_step"),
+_RUN_KERNELS: tuple[tuple[str, str], ...] = (("sim/step_kernel.py", "sense"),
                                              ("physics/coupling.py", "evaluate_frames"))
 #: The kernel the recorder's writer process compiles (record/blockfmt.load_kernel) before its first block.
 _WRITER_KERNELS: tuple[tuple[str, str], ...] = (("record/blockfmt.py", "format_block"),)

@@ -24,7 +24,7 @@ from jsbsim_wake.control.layout import CMD, CTL
 from jsbsim_wake.control.pack import (new_commands, new_state, pack_gains, pack_leader_command,
                                       pack_roles, pack_trim)
 from jsbsim_wake.control.signals import LeaderCommand, TrimPoint
-from jsbsim_wake.sim.telemetry import AC
+from jsbsim_wake.telemetry import AC
 
 V_MPS, ALT_M = 149.19, 7620.0
 TANKER = TrimPoint(elevator=0.0, aileron=0.0, rudder=0.0, throttle=0.62, airspeed_mps=V_MPS,

@@ -182,7 +182,7 @@ def sink_costs(repeats: int, updates: int = 12000) -> dict:
     from jsbsim_wake.live.config import parse_live
     from jsbsim_wake.live.sink import LiveSink
     from jsbsim_wake.record import RunMetadata
-    from jsbsim_wake.sim.telemetry import Telemetry
+    from jsbsim_wake.telemetry import Telemetry
 
     tel = Telemetry(("tanker", "receiver"), ("leader", "trailer"), (-1, 0), 0.63, -2.0, 7620.0, 300.0)
     tel.aircraft[:] = 0.5

@@ -54,7 +54,7 @@ from jsbsim_wake.control.pack import new_commands, new_state, pack_gains, pack_l
 from jsbsim_wake.scenario import Role, Scenario, bundled_scenarios, parse_scenario
 from jsbsim_wake.sim.run import Runner, RunOptions
 from jsbsim_wake.sim.script import ScriptTables
-from jsbsim_wake.sim.telemetry import AC
+from jsbsim_wake.telemetry import AC
 
 TOLERANCE = 1e-12
 

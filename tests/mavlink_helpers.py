@@ -16,7 +16,7 @@ from contextlib import contextmanager
 from pymavlink.dialects.v20 import common as mavlink2
 
 from jsbsim_wake.mavlink import MavlinkStreamer
-from jsbsim_wake.sim.telemetry import AC, Telemetry
+from jsbsim_wake.telemetry import AC, Telemetry
 
 DT_S = 1.0 / 120.0
 ORIGIN_ALT_M = 1000.0

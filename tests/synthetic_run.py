@@ -23,7 +23,7 @@ from datetime import datetime, timezone
 import numpy as np
 
 from jsbsim_wake.record import LogLevel, Recorder, RunMetadata
-from jsbsim_wake.sim.telemetry import AC, Telemetry
+from jsbsim_wake.telemetry import AC, Telemetry
 
 DT_S = 1.0 / 120.0
 SPEED_MPS = 100.0

@@ -17,16 +17,15 @@ import numpy as np
 import pytest
 
 from jsbsim_wake.control import LeaderCommand, load_gains
-from jsbsim_wake.control.kernel import autopilot_step
+from jsbsim_wake.control.kernel import autopilot_step, fill_relative_rates
 from jsbsim_wake.control.layout import CMD, CTL
-from jsbsim_wake.control.pack import (new_commands, new_state, pack_gains, pack_leader_command,
-                                      pack_roles, pack_trim)
+from jsbsim_wake.control.pack import build_pilot, pack_leader_command
 from jsbsim_wake.control.signals import Controls, TrimPoint
 from jsbsim_wake.control.trim import capture_trim
 from jsbsim_wake.jsbsim_io.loader import load_model
 from jsbsim_wake.jsbsim_io.properties import P, bind, per_engine
 from jsbsim_wake.jsbsim_io.quiet import captured_fds
-from jsbsim_wake.sim.telemetry import AC
+from jsbsim_wake.telemetry import AC
 from jsbsim_wake.units import M_PER_FT, MPS_PER_KT
 
 DT_S = 1.0 / 120.0
@@ -109,11 +108,8 @@ class Autopilots:
 
     def __init__(self, pair: Pair, lead: Flying, trail: Flying) -> None:
         sets = [load_gains(pair.leader_model).leader, load_gains(pair.trailer_model).trailer]
-        trims = [lead.trim, trail.trim]
-        self.roles, self.gains, self.trim = pack_roles(sets), pack_gains(sets, trims), pack_trim(trims)
-        self.leader_index = np.array([-1, 0], dtype=np.int64)
-        self.state, self.commands = new_state(2), new_commands(2)
-        self.controls = np.zeros((2, len(CTL)))
+        self.pilot = build_pilot(sets, [lead.trim, trail.trim], [-1, 0])
+        self.commands, self.controls = self.pilot.commands, self.pilot.controls
         self.rows = np.full((2, len(AC)), np.nan)
 
     def update(self, lead: Flying, trail: Flying, lcmd: LeaderCommand, cmd: np.ndarray,
@@ -122,8 +118,8 @@ class Autopilots:
         pack_leader_command(lcmd, self.commands[0])
         self.commands[1, CMD.X_M:CMD.Z_M + 1] = cmd
         self.commands[1, CMD.X_RATE_MPS:CMD.Z_RATE_MPS + 1] = rate
-        autopilot_step(self.rows, self.leader_index, self.roles, self.gains, self.trim, self.state,
-                       self.commands, DT_S, self.controls)
+        fill_relative_rates(self.rows, self.pilot.leader_index)
+        autopilot_step(self.rows, self.pilot, DT_S)
         c = self.controls
         return (Controls(*(float(c[0, k]) for k in CTL)), Controls(*(float(c[1, k]) for k in CTL)))
 

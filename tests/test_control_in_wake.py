@@ -19,7 +19,7 @@ import pytest
 
 from jsbsim_wake.scenario import load_scenario
 from jsbsim_wake.sim.run import Runner, RunOptions, RunSummary
-from jsbsim_wake.sim.telemetry import AC
+from jsbsim_wake.telemetry import AC
 
 #: A phase's first seconds are transition, not hold.
 SETTLE_IN_PHASE_S = 5.0

@@ -5,7 +5,8 @@ Python autopilots this kernel replaced (see ``tests/data/README.md``): the
 telemetry columns they read, the commands and phases of the Python scripts,
 and the controls the Python autopilots gave.  Each window is replayed through
 :func:`autopilot_step` from the state saved at its start, on rows that hold
-NaN in every column the autopilots should not read; the controls must agree
+NaN in every column the autopilots should not read (the relative rates, which the read
+stage computes from the recorded columns, are filled the same way); the controls must agree
 to 1e-12 (they were exactly equal when recorded).
 """
 
@@ -18,13 +19,13 @@ import numpy as np
 import pytest
 
 from jsbsim_wake.control.gains import load_gains
-from jsbsim_wake.control.kernel import autopilot_step
-from jsbsim_wake.control.layout import CMD, CTL, G, S, TR, RoleCode
-from jsbsim_wake.control.pack import new_commands, pack_gains
+from jsbsim_wake.control.kernel import autopilot_step, fill_relative_rates
+from jsbsim_wake.control.layout import CMD, CTL, G, REF, S, TR, RoleCode
+from jsbsim_wake.control.pack import Pilot, new_commands, pack_gains
 from jsbsim_wake.control.signals import TrimPoint
 from jsbsim_wake.scenario import parse_scenario
 from jsbsim_wake.sim.script import ScriptTables
-from jsbsim_wake.sim.telemetry import AC
+from jsbsim_wake.telemetry import AC
 
 DATA = Path(__file__).resolve().parent / "data" / "autopilot_reference.npz"
 TOLERANCE = 1e-12
@@ -62,15 +63,21 @@ def test_kernel_replays_the_python_autopilots(ref, case: str) -> None:
     read = [AC[c] for c in ref["read_columns"]]
     n = roles.shape[0]
     worst, steps, exact = 0.0, 0, 0
+    reference = np.zeros((n, len(REF)))       # every trailer on the predecessor law, as recorded
+    leader_index = leader_index.astype(np.int64)
     for pre in _windows(ref, case):
-        state = ref[pre + "state"].copy()
+        pilot = Pilot(roles.astype(np.int64), leader_index, reference, np.full((3, 3), np.nan),
+                      np.zeros((n, 3, 3)), gains, trim, ref[pre + "state"].copy(), new_commands(n),
+                      np.full((n, len(CTL)), np.nan))
         rows = np.full((n, len(AC)), np.nan)    # only the columns the autopilots read are set
-        controls = np.full((n, len(CTL)), np.nan)
+        controls = pilot.controls
         commands = ref[pre + "commands"]
         expected = ref[pre + "controls"]
         for k, recorded in enumerate(ref[pre + "rows"]):
             rows[:, read] = recorded
-            autopilot_step(rows, leader_index, roles, gains, trim, state, commands[k], dt, controls)
+            fill_relative_rates(rows, leader_index)   # the read stage's columns, from the recorded ones
+            pilot.commands[:] = commands[k]
+            autopilot_step(rows, pilot, dt)
             err = float(np.max(np.abs(controls - expected[k])))
             assert err <= TOLERANCE, f"{case} at {ref[pre + 't_s'][k]} s: {controls} != {expected[k]}"
             worst = max(worst, err)
@@ -127,7 +134,7 @@ def test_the_reference_exercises_saturation_mode_switches_and_three_aircraft(ref
 
 
 def test_the_reference_scenarios_name_the_law_they_were_flown_with(ref) -> None:
-    """The windows were flown by the predecessor law (``autopilot_step``): every stored scenario
+    """The windows were flown by the predecessor law (``reference = "predecessor"``): every stored scenario
     parses to it, also since a trailer of a trailer defaults to ``blend`` (issue 21)."""
     from jsbsim_wake.scenario import Reference
     for case in _cases():

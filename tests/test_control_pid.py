@@ -9,11 +9,10 @@ import pytest
 
 from jsbsim_wake.control.gains import PidGains, load_gains
 from jsbsim_wake.control.kernel import autopilot_step, pid_update, relative_rate_mps, reset_state
-from jsbsim_wake.control.layout import CMD, CTL, G, PID_LOOPS, S, LateralMode, PidTerm
-from jsbsim_wake.control.pack import (new_commands, new_state, pack_gains, pack_leader_command,
-                                      pack_roles, pack_trim)
+from jsbsim_wake.control.layout import CMD, CTL, G, PID_LOOPS, S, LateralMode, PidTerm, ReferenceMode
+from jsbsim_wake.control.pack import build_pilot, new_state, pack_leader_command
 from jsbsim_wake.control.signals import LeaderCommand, TrimPoint
-from jsbsim_wake.sim.telemetry import AC
+from jsbsim_wake.telemetry import AC
 
 
 class OnePid:
@@ -111,17 +110,15 @@ DT_S = 1.0 / 120.0
 class Leader:
     def __init__(self) -> None:
         self.g = load_gains("paper_uav").leader
-        self.gains, self.trim = pack_gains([self.g], [TRIM]), pack_trim([TRIM])
-        self.roles = pack_roles([self.g])
-        self.state, self.commands = new_state(1), new_commands(1)
-        self.controls = np.zeros((1, len(CTL)))
+        self.pilot = build_pilot([self.g], [TRIM], [-1])
+        self.gains, self.trim, self.state = self.pilot.gains, self.pilot.trim, self.pilot.state
+        self.commands, self.controls = self.pilot.commands, self.pilot.controls
         self.rows = _rows(dict(ALT_M=TRIM.alt_m, THETA_RAD=TRIM.theta_rad, VTAS_MPS=TRIM.airspeed_mps,
                                VN_MPS=TRIM.airspeed_mps, ALPHA_RAD=TRIM.alpha_rad, PSI_RAD=0.3))
 
     def step(self, cmd: LeaderCommand) -> np.ndarray:
         pack_leader_command(cmd, self.commands[0])
-        autopilot_step(self.rows, np.array([-1]), self.roles, self.gains, self.trim, self.state,
-                       self.commands, DT_S, self.controls)
+        autopilot_step(self.rows, self.pilot, DT_S)
         return self.controls[0]
 
 
@@ -163,18 +160,21 @@ def test_turn_rate_mode_starts_its_reference_at_the_heading_and_resets_the_headi
     assert lead.commands[0, CMD.LATERAL_MODE] == LateralMode.TURN_RATE
 
 
-def test_autopilots_bundle_checks_leaders_and_steps_like_the_kernel() -> None:
-    from jsbsim_wake.control.pack import Autopilots
+def test_build_pilot_checks_leaders_and_is_what_the_kernel_flies() -> None:
+    from jsbsim_wake.control.pack import build_pilot
     from jsbsim_wake.errors import InputError
     g = load_gains("paper_uav")
     with pytest.raises(InputError, match="trailer 1 has no valid leader"):
-        Autopilots.build([g.leader, g.trailer], [TRIM, TRIM], [-1, 1])
+        build_pilot([g.leader, g.trailer], [TRIM, TRIM], [-1, 1])
     with pytest.raises(InputError, match="leader indices"):
-        Autopilots.build([g.leader, g.trailer], [TRIM, TRIM], [-1])
-    ap = Autopilots.build([g.leader], [TRIM], [-1])
+        build_pilot([g.leader, g.trailer], [TRIM, TRIM], [-1])
+    with pytest.raises(InputError, match="needs R_vl_from_ecef"):
+        build_pilot([g.leader, g.trailer], [TRIM, TRIM], [-1, 0], [ReferenceMode.PREDECESSOR, ReferenceMode.BLEND])
+    pilot = build_pilot([g.leader], [TRIM], [-1])
+    assert pilot.state[0, S.ROLL_I] == 0.0 and pilot.state[0, S.MODE] == LateralMode.NONE
     lead = Leader()
     cmd = LeaderCommand(TRIM.airspeed_mps, TRIM.alt_m, bank_rad=0.1)
-    pack_leader_command(cmd, ap.commands[0])
-    np.testing.assert_array_equal(ap.step(lead.rows, DT_S), lead.step(cmd)[None])
-    ap.reset()
-    assert ap.state[0, S.ROLL_I] == 0.0 and ap.state[0, S.MODE] == LateralMode.NONE
+    pack_leader_command(cmd, pilot.commands[0])
+    autopilot_step(lead.rows.copy(), pilot, DT_S)
+    np.testing.assert_array_equal(pilot.controls, lead.step(cmd)[None])
+    assert pilot.state[0, S.MODE] == LateralMode.BANK

@@ -17,7 +17,7 @@ import pytest
 
 from jsbsim_wake.scenario import bundled_scenarios, load_scenario, parse_scenario
 from jsbsim_wake.sim.run import Runner, RunOptions
-from jsbsim_wake.sim.telemetry import AC
+from jsbsim_wake.telemetry import AC
 
 
 def _fly(scenario, duration_s: float) -> np.ndarray:

@@ -13,9 +13,8 @@ import numpy as np
 import pytest
 
 from jsbsim_wake.scenario import load_scenario
-from jsbsim_wake.sim.bridge import RAW
 from jsbsim_wake.sim.run import Runner, RunOptions
-from jsbsim_wake.sim.telemetry import AC
+from jsbsim_wake.telemetry import AC
 from jsbsim_wake.units import M_PER_FT
 
 A_M = 6378137.0                     # WGS-84 semi-major axis
@@ -52,11 +51,10 @@ def test_aircraft_are_placed_and_recorded_at_the_geodetic_height(scenario: str) 
     sc = load_scenario(scenario)
     runner = Runner(sc, RunOptions(duration_s=1.0))
     sim = runner.sim
-    sim.initialise(sc.atmosphere.wind_ned_mps)
-    sim.couple()
+    sim.initialise(sc.atmosphere.wind_ned_mps)      # ends with the states read
     tel = sim.telemetry.aircraft
     for i, setup in enumerate(sim.setups):
-        ecef_m = sim.raw[i, RAW.ECEF_X_FT:RAW.ECEF_Z_FT + 1] * M_PER_FT
+        ecef_m = tel[i, AC.ECEF_X_M:AC.ECEF_Z_M + 1]
         h_true = vermeille_height_m(*ecef_m)
         # placed where the scenario says: origin height minus the NED down offset (to 1 mm;
         # the offsets are metres, so the ellipsoid's curvature over them is below 1 mm too)
@@ -74,6 +72,6 @@ def test_the_old_sea_level_height_is_not_geodetic() -> None:
     sim.initialise(sc.atmosphere.wind_ned_mps)
     fdm = sim.vehicles[0].fdm
     h_sl = fdm["position/h-sl-ft"] * M_PER_FT
-    h_geod = vermeille_height_m(*(sim.raw[0, RAW.ECEF_X_FT:RAW.ECEF_Z_FT + 1] * M_PER_FT))
+    h_geod = vermeille_height_m(*sim.telemetry.aircraft[0, AC.ECEF_X_M:AC.ECEF_Z_M + 1])
     assert 0.01 < abs(h_sl - h_geod) < 0.1
     assert np.isfinite(h_geod)

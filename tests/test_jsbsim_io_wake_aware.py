@@ -27,6 +27,7 @@ import pytest
 from jsbsim_wake.errors import ModelError
 from jsbsim_wake.jsbsim_io import properties as props
 from jsbsim_wake.jsbsim_io.loader import find_model, load_model
+from jsbsim_wake.sim.io_layout import DIRECT_READS
 from jsbsim_wake.jsbsim_io.quiet import captured_fds
 from jsbsim_wake.jsbsim_io.wake_aware import RateSource
 
@@ -200,7 +201,7 @@ def test_report_lists_rewrites() -> None:
 
 def test_catalogue_binds_the_per_step_set_on_a_wake_aware_model() -> None:
     lm = load_model("c172x")
-    nodes = props.bind(lm.fdm, props.PER_STEP_READ + props.GEOMETRY
+    nodes = props.bind(lm.fdm, tuple(DIRECT_READS.values()) + props.GEOMETRY
                        + props.WAKE_GUST_WRITE + props.wake_inputs_required()
                        + props.per_engine(props.PER_ENGINE, 1))
     assert all(n is not None for p, n in nodes.items() if p.required)

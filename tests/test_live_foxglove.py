@@ -199,7 +199,7 @@ def _paced_updates(sink, tel, blocks: int) -> None:
 def _telemetry_and_sink():
     from jsbsim_wake.live.sink import LiveSink
     from jsbsim_wake.record import RunMetadata
-    from jsbsim_wake.sim.telemetry import Telemetry
+    from jsbsim_wake.telemetry import Telemetry
 
     tel = Telemetry(NAMES, ("leader", "trailer"), (-1, 0), 0.6, -2.0, 7620.0, 300.0)
     tel.aircraft[:] = 0.0
@@ -249,7 +249,7 @@ def test_a_paced_loop_hands_over_every_block():
 def test_a_server_killed_during_the_run_ends_the_view_not_the_run():
     from jsbsim_wake.live.sink import LiveSink
     from jsbsim_wake.record import RunMetadata
-    from jsbsim_wake.sim.telemetry import Telemetry
+    from jsbsim_wake.telemetry import Telemetry
 
     tel = Telemetry(NAMES, ("leader", "trailer"), (-1, 0), 0.6, -2.0, 7620.0, 300.0)
     tel.aircraft[:] = 0.0

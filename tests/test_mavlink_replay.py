@@ -33,7 +33,7 @@ from jsbsim_wake.mavlink import WAKE_VALUES
 from jsbsim_wake.mavlink.replay import RunReplay, sysids_metadata
 from jsbsim_wake.record import Recorder, load_run
 from jsbsim_wake.record.topics import AUTOPILOT_COLUMNS, STATE_COLUMNS, WAKE_COLUMNS, AircraftTopic
-from jsbsim_wake.sim.telemetry import AC
+from jsbsim_wake.telemetry import AC
 from mavlink_helpers import good_messages, parser, read_datagrams
 
 JSBSIM_WAKE = Path(sys.executable).parent / "jsbsim-wake"

@@ -14,7 +14,7 @@ from scipy.spatial.transform import Rotation
 from jsbsim_wake.mavlink import MavlinkStreamer, quaternion_from_euler_321
 from jsbsim_wake.mavlink.status import UNKNOWN_FUEL, Fuel
 from jsbsim_wake.record.metadata import LogLevel
-from jsbsim_wake.sim.telemetry import AC
+from jsbsim_wake.telemetry import AC
 from mavlink_helpers import (ORIGIN_ALT_M, drive, good_messages, known_telemetry, parser,
                              read_datagrams, udp_receiver)
 

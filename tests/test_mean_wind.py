@@ -49,7 +49,7 @@ from jsbsim_wake.record.topics import AircraftTopic
 from jsbsim_wake.scenario import parse_scenario
 from jsbsim_wake.sim.loop import StepLoop
 from jsbsim_wake.sim.run_summary import RunOptions
-from jsbsim_wake.sim.telemetry import AC
+from jsbsim_wake.telemetry import AC
 from jsbsim_wake.units import M_PER_FT
 
 V_TAS_MPS = 150.0

@@ -10,7 +10,7 @@ import pytest
 from jsbsim_wake.metrics.history import History
 from jsbsim_wake.metrics.solo import (WHOLE_RUN, Series, SoloReference, change_pct, format_table,
                                       phase_table, window_stats)
-from jsbsim_wake.sim.telemetry import AC
+from jsbsim_wake.telemetry import AC
 
 DT = 0.5
 

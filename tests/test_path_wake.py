@@ -15,8 +15,8 @@ from jsbsim_wake.physics.coupling import (CouplingModel, GeneratorState, Receive
                                           ReceiverTables, effective_wake)
 from jsbsim_wake.physics.frames import R_b_from_ned
 from jsbsim_wake.physics.geometry import Geometry, effective_tips_b
-from jsbsim_wake.physics.path_wake import (DecayLaw, DecayParameters, NearField, PathWakeConfig,
-                                           WakeHistory, decay_factor, effective_path_wake,
+from jsbsim_wake.physics.path_wake import (DecayLaw, DecayParameters, NearField, PathWakeConfig, Vertices,
+                                           WakeHistory, WakeOptions, decay_factor, effective_path_wake,
                                            gather_vertices, initial_descent_speed_mps,
                                            reference_time_s, to_body,
                                            wake_line_integrals)
@@ -229,25 +229,21 @@ def test_half_line_integrals_against_a_fine_reference(model):
         R_bi = R_b_from_ned(*euler_rx)
         rx = ReceiverState(RX, pos_rx + R_bi.T @ np.array(offset), euler_rx)
         # the wake in a frame centred on the receiver, as the bridge does it
-        gather_vertices(hist.pos_w, hist.t_emit, hist.gamma0, hist.gamma, hist.head, hist.count, 0,
-                        0.0, tips_now, GAMMA, np.eye(3), rx.position_ned_m, verts, age, g0, gam)
+        gather_vertices(hist.nodes_arrays, 0, 0.0, tips_now, GAMMA, np.eye(3), rx.position_ned_m,
+                        Vertices(verts, age, g0, gam))
         receiver_lines(np.zeros(3), R_bi, tables.segments_b, p0, e)
         I0_l, I1_l, I0, I1 = (np.zeros((6, 3)) for _ in range(4))
-        wake_line_integrals(verts, age, g0, gam, 0, np.zeros(3), 1e-9, 1e9, tables.model_code,
-                            tables.core_coefficient, tables.viscosity_m2_s, np.zeros(3), p0, e,
-                            I0_l, I1_l, np.empty(4))
+        wake_line_integrals(Vertices(verts, age, g0, gam), WakeOptions(0, 1e-9, 1e9), np.zeros(3), tables.model,
+                            np.zeros(3), p0, e, I0_l, I1_l, np.empty(4))
         to_body(R_bi, I0_l, I0)
         to_body(R_bi, I1_l, I1)
-        ref0, ref1 = reference_integrals(verts, age, g0, gam, NearField.LIFTING_LINE, R_bi,
-                                         tables.segments_b, tables.model_code, tables.core_coefficient,
-                                         tables.viscosity_m2_s, panels=400)
+        ref0, ref1 = reference_integrals(Vertices(verts, age, g0, gam), NearField.LIFTING_LINE, R_bi,
+                                         tables.segments_b, tables.model, panels=400)
         for got, ref in ((I0, ref0), (I1, ref1)):
             assert np.max(np.abs(got - ref)) < 1e-4 * np.max(np.abs(ref)), (behind_s, offset)
         merged, _, _ = effective_path_wake(rx, hist, 0, 0.0, tips_now, GAMMA, model)
-        ref = reference_outputs(verts, age, g0, gam, NearField.LIFTING_LINE, R_bi, tables.segments_b,
-                                tables.w_alpha, tables.w_beta, tables.lengths_m, tables.rate_terms,
-                                tables.model_code, tables.core_coefficient, tables.viscosity_m2_s,
-                                panels=400)
+        ref = reference_outputs(Vertices(verts, age, g0, gam), NearField.LIFTING_LINE, R_bi, tables.lines,
+                                tables.model, panels=400)
         assert relative_error(merged, ref) < 1e-2, (behind_s, offset)
 
 

@@ -11,7 +11,7 @@ from jsbsim_wake.errors import InputError
 from jsbsim_wake.physics.path_wake import DecayLaw, NearField
 from jsbsim_wake.scenario import WakeMode, load_scenario, parse_scenario
 from jsbsim_wake.sim.run import RunOptions, Runner
-from jsbsim_wake.sim.telemetry import AC, PAIR
+from jsbsim_wake.telemetry import AC, PAIR
 
 
 def test_racetrack_scenario_selects_path_mode_and_its_options():
@@ -41,7 +41,7 @@ def test_bad_wake_path_keys_are_input_errors():
 def _runner(duration_s: float, mode: WakeMode) -> Runner:
     sc = load_scenario("refueling-racetrack")
     runner = Runner(sc, RunOptions(duration_s=duration_s))
-    runner.sim.set_wake_mode(mode, sc.wake_path)
+    runner.sim.set_path(sc.wake_path if mode is WakeMode.PATH else None)
     return runner
 
 
@@ -58,7 +58,7 @@ def test_path_mode_matches_straight_mode_in_straight_flight_and_lays_the_wake_on
     assert np.isnan(tp.pairs[0, 1]).all()                 # the tanker is ahead: nothing
     assert np.isfinite(tp.aircraft[:, AC.WIND_BX_MPS:AC.R_EFF_RAD_S + 1]).all()
     # the tanker's history: 3 s of nodes every 0.1 s, newest at its tips, oldest ~450 m back
-    h = path.sim._path.history
+    h = path.sim.history
     nodes, t_emit, _, _ = h.nodes(0)
     assert 30 <= len(nodes) <= 31
     span = np.linalg.norm(nodes[0, 0] - nodes[-1, 0])

@@ -21,7 +21,7 @@ from mcap.reader import make_reader
 import synthetic_run as syn
 from jsbsim_wake.record import load_run
 from jsbsim_wake.record.topics import AircraftTopic, generator_column
-from jsbsim_wake.sim.telemetry import PAIR
+from jsbsim_wake.telemetry import PAIR
 
 SECONDS = 1.5
 _PRIMITIVES = {"float64": "d", "int32": "i", "uint32": "I"}

@@ -27,7 +27,7 @@ from jsbsim_wake.record.topics import (
     AircraftTopic,
     aircraft_topic,
 )
-from jsbsim_wake.sim.telemetry import AC, PAIR
+from jsbsim_wake.telemetry import AC, PAIR
 
 _MESSAGE = struct.Struct("<BQHIQQ")
 #: Scene, transform and fix topics print fixed decimals; the two encoders may round a tie differently.

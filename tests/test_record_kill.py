@@ -19,7 +19,7 @@ import synthetic_run as syn
 from jsbsim_wake.errors import RunFault
 from jsbsim_wake.record import BackPressure, ReadMode, Recorder, WriterProcess, load_run
 from jsbsim_wake.record.topics import LOST_PARENT_REASON, AircraftTopic
-from jsbsim_wake.sim.telemetry import AC
+from jsbsim_wake.telemetry import AC
 
 HERE = Path(__file__).parent
 JSBSIM_WAKE = Path(sys.executable).parent / "jsbsim-wake"

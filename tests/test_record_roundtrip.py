@@ -23,7 +23,7 @@ from jsbsim_wake.record.topics import (
     field_name,
     generator_column,
 )
-from jsbsim_wake.sim.telemetry import AC, PAIR
+from jsbsim_wake.telemetry import AC, PAIR
 
 SECONDS = 4.5
 

@@ -31,7 +31,7 @@ from jsbsim_wake.rl import (CTL, ENV_ID, MODULE_ENV_ID, N_OBS, OBS, StationKeepi
 from jsbsim_wake.record.topics import AircraftTopic  # noqa: E402
 from jsbsim_wake.scenario import Turbulence  # noqa: E402
 from jsbsim_wake.sim.loop import StepLoop  # noqa: E402
-from jsbsim_wake.sim.telemetry import AC  # noqa: E402
+from jsbsim_wake.telemetry import AC  # noqa: E402
 
 README = Path(__file__).resolve().parents[1] / "README.md"
 DATA_TOPICS = ("/state", "/wake", "/autopilot")

@@ -17,7 +17,7 @@ import pytest
 from jsbsim_wake.scenario import bundled_scenarios, parse_scenario
 from jsbsim_wake.sim.loop import StepLoop
 from jsbsim_wake.sim.run import RunOptions
-from jsbsim_wake.sim.telemetry import AC
+from jsbsim_wake.telemetry import AC
 
 B = 0.8796
 PAPER_GEOMETRY = {"sweep_rad": math.radians(30.0), "body_aft_m": 0.25, "body_fwd_m": 0.75,

@@ -18,7 +18,7 @@ from jsbsim_wake.scenario import load_scenario
 from jsbsim_wake.sim.fuel import FuelGauge
 from jsbsim_wake.sim.loop import StepLoop
 from jsbsim_wake.sim.run_summary import RunOptions
-from jsbsim_wake.sim.telemetry import AC
+from jsbsim_wake.telemetry import AC
 from model_tanks import initial_fuel, tanks_in_xml
 
 class _Vehicle:

@@ -93,7 +93,7 @@ def test_live_parameters_ranges_come_from_the_scenario_limits():
     from jsbsim_wake.scenario import load_scenario
     from jsbsim_wake.sim.live_params import LiveParameters
     from jsbsim_wake.sim.script import ScriptTables
-    from jsbsim_wake.sim.telemetry import Telemetry
+    from jsbsim_wake.telemetry import Telemetry
     sc = load_scenario("echelon")             # max_separation_m = 50: R = 25 m
     tel = Telemetry(names=("lead", "wing1", "wing2"), roles=("leader", "trailer", "trailer"),
                     leader_index=(-1, 0, 1), origin_lat_rad=0.0, origin_lon_rad=0.0, origin_alt_m=150.0,

@@ -21,7 +21,7 @@ from jsbsim_wake.errors import InputError
 from jsbsim_wake.scenario import Reference, Scenario, load_scenario, parse_scenario
 from jsbsim_wake.sim.loop import StepLoop
 from jsbsim_wake.sim.run_summary import RunOptions
-from jsbsim_wake.sim.telemetry import AC
+from jsbsim_wake.telemetry import AC
 
 PAPER_UAV_SPAN_M = 0.8796   # aircraft/paper_uav metrics (the loop's spans_m)
 

@@ -25,7 +25,7 @@ from jsbsim_wake.record.topics import AircraftTopic
 from jsbsim_wake.scenario import bundled_scenarios, parse_scenario
 from jsbsim_wake.sim.loop import StepLoop
 from jsbsim_wake.sim.run_summary import RunOptions
-from jsbsim_wake.sim.telemetry import AC
+from jsbsim_wake.telemetry import AC
 from jsbsim_wake.units import FT_PER_M
 
 REFUELING = bundled_scenarios()["refueling"].read_text()

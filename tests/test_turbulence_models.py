@@ -23,7 +23,7 @@ from jsbsim_wake.physics.turbulence.field import TurbulenceField, generate, pack
 from jsbsim_wake.physics.turbulence.milspec import Spectrum, TurbulenceIntensity, milspec_intensity
 from jsbsim_wake.physics.turbulence.rotary import (design_p_filter, handbook_p_psd, handbook_q_psd,
                                                    handbook_r_psd, spanwise_difference_psd)
-from jsbsim_wake.physics.turbulence.sample import (N_STATE, PSTATE, TurbulenceOut, blend_weights,
+from jsbsim_wake.physics.turbulence.sample import (N_STATE, PSTATE, Field, Rotary, TurbulenceOut, blend_weights,
                                                    new_step_work, new_tile_cache, sample_points, tip_level_count,
                                                    turbulence_step)
 from jsbsim_wake.physics.turbulence.shared import SharedTurbulence, SharedTurbulenceConfig
@@ -332,11 +332,11 @@ def fly(field: TurbulenceField, heading_rad: float, seconds: float, span_m: floa
     rec = np.empty((n, 6))
     state = np.zeros((1, N_STATE))
     p_state = np.zeros((1, filt.sections.shape[0], len(PSTATE)))
-    cache = new_tile_cache(d.n_levels)
+    field_arrays = Field(f.values, f.levels, f.tile_keys, new_tile_cache(d.n_levels), f.wind_ned_mps)
+    rotary = Rotary(np.array([span_m]), np.array([1], dtype=np.int64), np.array([filt.gain]), filt.sections[None],
+                    p_state, state, new_step_work(d.n_levels))
     for i in range(n):
-        turbulence_step(f.values, f.levels, f.tile_keys, cache, f.wind_ned_mps, i * DT_S, DT_S, pos, R,
-                        np.array([V_MPS]), np.array([span_m]), np.array([1], dtype=np.int64),
-                        np.array([filt.gain]), filt.sections[None], p_state, state, new_step_work(d.n_levels), out)
+        turbulence_step(field_arrays, rotary, i * DT_S, DT_S, pos, R, np.array([V_MPS]), out)
         rec[i] = out[0]
         pos[0] += ground * DT_S
     return rec

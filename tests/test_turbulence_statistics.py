@@ -46,8 +46,7 @@ COMPONENTS = ("u", "v", "w", "p", "q", "r")
 
 
 @njit(cache=True)
-def _fly(values, levels, keys, cache, wind, span, tips, gain, sections, p_state, state, work, starts, headings,
-         n_steps, out_rec):
+def _fly(field, rotary, starts, headings, n_steps, out_rec):
     """Every aircraft a straight, level leg at V from ``starts`` (n, 3) on ``headings`` (n,)."""
     n = starts.shape[0]
     pos = starts.copy()
@@ -57,8 +56,7 @@ def _fly(values, levels, keys, cache, wind, span, tips, gain, sections, p_state,
     speed = np.full(n, V)
     out = np.zeros((n, 6))
     for i in range(n_steps):
-        turbulence_step(values, levels, keys, cache, wind, i * DT, DT, pos, R, speed, span, tips, gain,
-                        sections, p_state, state, work, out)
+        turbulence_step(field, rotary, i * DT, DT, pos, R, speed, out)
         for a in range(n):
             # body axes: u along the heading, v to the right, w down; p, q, r as they come
             c, s = math.cos(headings[a]), math.sin(headings[a])
@@ -80,13 +78,12 @@ def _legs(spectrum: Spectrum, seeds: range) -> dict:
     for seed in seeds:
         cfg = SharedTurbulenceConfig(spectrum=spectrum, severity=4, wind_20ft_mps=15.0, seed=seed)
         shared = SharedTurbulence.build(cfg, ALTITUDE_M, (0.0, 0.0, 0.0), SPANS, (V, V), DT)
-        head, tail = shared.kernel_args()
         f = shared.field
         # headings of their own for every seed: cardinal, diagonal and others
         headings = np.radians([(37.0 * seed) % 360.0, (37.0 * seed + 90.0 + 17.0 * (seed % 3)) % 360.0])
         starts = np.array([[0.0, 0.0, -ALTITUDE_M], [2000.0, 9000.0, -ALTITUDE_M + 300.0]])
         rec = np.empty((n, 2, 6))
-        _fly(*head, *tail, starts, headings, n, rec)
+        _fly(shared.arrays, shared.rotary, starts, headings, n, rec)
         records.append(rec)
         pts = rng.uniform(-20_000.0, 20_000.0, (100_000, 3))
         w = np.empty_like(pts)

@@ -86,6 +86,9 @@ def run(scenario: str = "refueling", steps: int = 600, repeats: int = 7, run_rep
             o = obs[0]
             obs[0] = session.step({trailer: o[trailer].builtin_controls})
 
+        def bare_step() -> None:        # the FDMs' run() alone: the floor
+            bare.sim.run_fdms(0.0)
+
         def clock(fn) -> float:
             t0 = time.perf_counter()
             for _ in range(steps):
@@ -93,12 +96,12 @@ def run(scenario: str = "refueling", steps: int = 600, repeats: int = 7, run_rep
             return (time.perf_counter() - t0) / steps * 1e6
 
         for _ in range(warm):          # compile, warm caches, let the writers start
-            loop.act(); norec.act(); session_step(); bare.sim.step_bare()
-        loop._recorder.sync()
-        session.loop._recorder.sync()
+            loop.act(); norec.act(); session_step(); bare_step()
+        loop.flush()
+        session.loop.flush()
         bare_t, loop_t, norec_t, session_t = [], [], [], []
         for _ in range(repeats):
-            bare_t.append(clock(bare.sim.step_bare))
+            bare_t.append(clock(bare_step))
             loop_t.append(clock(loop.act))
             norec_t.append(clock(norec.act))
             session_t.append(clock(session_step))
@@ -152,7 +155,7 @@ def _coupling_us_per_pair(sim, loops: int = 3000) -> float:
     """The compiled coupling kernel for every ordered pair with the receiver behind."""
     from jsbsim_wake.physics.coupling import ReceiverTables
     from jsbsim_wake.physics.geometry import effective_tips_b
-    from jsbsim_wake.sim.telemetry import AC
+    from jsbsim_wake.telemetry import AC
     rows = sim.telemetry.aircraft
     timings = []
     for i, rx in enumerate(sim.vehicles):
@@ -177,18 +180,17 @@ def _coupling_us_per_pair(sim, loops: int = 3000) -> float:
 
 
 def _autopilot_us(loop: StepLoop, loops: int = 2000) -> float:
-    """Script commands and the built-in autopilots of every aircraft, once, called alone."""
-    from jsbsim_wake.sim.step_kernel import control_step
-    sc, sim = loop.scenario, loop.sim
-    args = (*loop.autopilots.control_args(), sim.io.write_map, sim.io.writes.copy(),
-            sim.gust_ned_fps, sim.rates_eff)
-    rows = sim.telemetry.aircraft.copy()
-    state = loop.autopilots.bundle.state.copy()      # the timed calls must not move the loop's own
-    t = loop.t_s
-    control_step(t, sc.dt_s, rows, *args)
+    """Script commands and the built-in autopilots of every aircraft, once, called alone
+    (:func:`~jsbsim_wake.sim.step_kernel.control_stage` on copies: the loop's own state does not move)."""
+    from jsbsim_wake.sim.step_kernel import control_stage
+    ap = loop.autopilots
+    pilot = ap.pilot._replace(state=ap.pilot.state.copy(), controls=ap.pilot.controls.copy(),
+                              commands=ap.pilot.commands.copy())
+    script = ap.script._replace(phases=ap.script.phases.copy(), prev_phases=ap.script.prev_phases.copy())
+    rows = loop.sim.telemetry.aircraft.copy()
+    t, dt = loop.t_s, loop.scenario.dt_s
+    control_stage(t, dt, rows, script, pilot)
     t0 = time.perf_counter()
     for _ in range(loops):
-        control_step(t, sc.dt_s, rows, *args)
-    us = (time.perf_counter() - t0) / loops * 1e6
-    loop.autopilots.bundle.state[:] = state
-    return us
+        control_stage(t, dt, rows, script, pilot)
+    return (time.perf_counter() - t0) / loops * 1e6

@@ -4,11 +4,13 @@
 
 * **cost** - one trimmed co-simulation of a scenario (default
   ``refueling-racetrack``, receiver in contact 28 m behind the tanker) is
-  stepped; at every step both bridges run on the same states, interleaved:
-  :func:`~jsbsim_wake.sim.bridge.bridge_step` (straight) and the path bridge
-  (history update, wake of every generator on every receiver, telemetry).
-  The path history is the scenario's (3 s by default).  Each call is timed
-  alone and the medians are reported.
+  flown; at every step both strategies of the coupling stage run on the same
+  sensed states, interleaved, into telemetry of their own:
+  :func:`~jsbsim_wake.sim.couple.couple_straight` and
+  :func:`~jsbsim_wake.sim.couple.couple_path` (history update, wake of every
+  generator on every receiver, filaments) with a path wake of its own.  The
+  path history is the scenario's (3 s by default).  Each call is timed alone
+  and the medians are reported.
 * **accuracy** - the compiled path kernel on the bench's final states against
   a fine reference: the same wake without merging, each half-line integrated
   with 2000 Gauss-Legendre points (250 panels of 8), every native segment
@@ -30,13 +32,15 @@ import numpy as np
 
 from jsbsim_wake.bench.coupling import relative_error
 from jsbsim_wake.physics.averaging import combine
-from jsbsim_wake.physics.coupling import OUT_SIZE
+from jsbsim_wake.physics.coupling import OUT_SIZE, Lines, Model
 from jsbsim_wake.physics.frames import R_b_from_ned
-from jsbsim_wake.physics.path_wake import (NEAR_FIELD_CODE, NearField, PathWakeConfig,
-                                           gather_vertices, path_evaluate)
+from jsbsim_wake.physics.path_wake import (NearField, PathWakeConfig, Vertices, WakeHistory, gather_vertices,
+                                           path_evaluate)
 from jsbsim_wake.physics.vortex import core_parameters
 from jsbsim_wake.scenario import WakeMode, load_scenario
-from jsbsim_wake.sim.path_bridge import PathBridge
+from jsbsim_wake.sim.couple import PathWake, couple_path, couple_straight, lines_of, new_path_wake
+from jsbsim_wake.sim.structures import StepParts, Tel, new_wake_out
+from jsbsim_wake.telemetry import AC, PAIR
 
 
 DEFAULT_SCENARIO = "refueling-racetrack"
@@ -47,8 +51,8 @@ class PathBench:
     scenario: str
     history_s: float
     nodes_per_generator: int
-    straight_us_per_step: float      #: straight bridge_step (all pairs, telemetry)
-    path_us_per_step: float          #: path bridge (history, all pairs, telemetry)
+    straight_us_per_step: float      #: the straight coupling stage (all pairs, their telemetry)
+    path_us_per_step: float          #: the path coupling stage (history, all pairs, their telemetry)
     ratio: float                     #: path / straight
     evaluations_per_step: int        #: Biot-Savart field evaluations of the path kernel
     max_rel_error: float | None           #: path kernel against the fine reference (merging on); None: not measured
@@ -61,44 +65,55 @@ class PathBench:
 
 def run(scenario: str = DEFAULT_SCENARIO, steps: int = 600, config: PathWakeConfig | None = None,
         accuracy: bool = True) -> PathBench:
-    """Measure the two bridges side by side (see the module docstring)."""
+    """Measure the two coupling strategies side by side (see the module docstring)."""
     from jsbsim_wake.sim.loop import StepLoop
     from jsbsim_wake.sim.run_summary import RunOptions
     sc = load_scenario(scenario)
     cfg = config or sc.wake_path
-    # the loop flies straight mode; the path bridge runs beside it on the same states
+    # the loop flies straight mode; both strategies run beside it on its sensed states
     loop = StepLoop(replace(sc, wake=WakeMode.STRAIGHT), RunOptions(duration_s=(steps + 2) * sc.dt_s))
     if not loop.start():
         raise RuntimeError(f"bench: {sc.name} did not start: {loop.reason}")
     sim = loop.sim
-    path = PathBridge(cfg, len(sim.vehicles), sim.dt_s, sim._span_eff, np.asarray(sc.atmosphere.wind_ned_mps))
-    straight = sim.couple      # the straight bridge, as the loop calls it
+    parts = sim.parts
+    n = len(sim.vehicles)
+    path, history = new_path_wake(cfg, n, sim.dt_s, parts.run.span_eff_m, sim.wind_ned_mps)
+    tel = Tel(parts.tel.aircraft.copy(), parts.tel.pairs.copy(), parts.tel.filaments_ned_m.copy())
+    wake = new_wake_out(n)
+
+    def straight() -> None:
+        couple_straight(parts.run, parts.frames, tel, parts.receivers, wake)
+
+    def flown() -> None:
+        couple_path(parts.run, parts.frames, tel, parts.receivers, wake, path)
+
+    tel.aircraft[:] = parts.tel.aircraft
     straight()
-    path.couple(sim)      # compile / load caches; seeds the history
+    flown()      # compile / load caches; seeds the history
     t_straight, t_path, evals = [], [], []
     clock = time.perf_counter_ns
     for _ in range(steps):
+        loop.act()             # the next step, sensed by the loop itself
+        if loop.done:
+            raise RuntimeError(f"bench: {sc.name} stopped: {loop.reason}")
+        tel.aircraft[:] = parts.tel.aircraft
         t0 = clock()
         straight()
         t1 = clock()
-        path.couple(sim)
+        flown()
         t2 = clock()
         t_straight.append(t1 - t0)
         t_path.append(t2 - t1)
-        evals.append(path.evaluations)
-        loop.act()             # the next step (it re-senses with the straight bridge)
-        if loop.done:
-            raise RuntimeError(f"bench: {sc.name} stopped: {loop.reason}")
+        evals.append(int(path.evaluations[0]))
     s_us = float(np.median(t_straight)) / 1e3
     p_us = float(np.median(t_path)) / 1e3
     err = err_nm = None
     if accuracy:
-        err = kernel_error(sim, path)
-        nm = PathBridge(replace(cfg, merge_ratio=1e-9), len(sim.vehicles), sim.dt_s, sim._span_eff)
-        nm.history = path.history
-        err_nm = kernel_error(sim, nm)
+        err = kernel_error(parts, tel, path, history, cfg)
+        err_nm = kernel_error(parts, tel, path, history, replace(cfg, merge_ratio=1e-9))
+    loop.finish()
     return PathBench(scenario=sc.name, history_s=cfg.history_s,
-                     nodes_per_generator=int(path.history.count.max()),
+                     nodes_per_generator=int(history.count.max()),
                      straight_us_per_step=s_us, path_us_per_step=p_us, ratio=p_us / s_us,
                      evaluations_per_step=int(np.median(evals)), max_rel_error=err,
                      max_rel_error_no_merge=err_nm)
@@ -133,25 +148,22 @@ def _segment_velocity_sum(A, B, gamma, family, c, P):
     return np.nansum(s[..., None] * cr, axis=1)
 
 
-def reference_outputs(verts: np.ndarray, age: np.ndarray, gamma0: np.ndarray, gamma: np.ndarray,
-                      near_field: NearField, R_b_from_local: np.ndarray, segments_b: np.ndarray,
-                      w_alpha: np.ndarray, w_beta: np.ndarray, lengths_m: np.ndarray, rate_terms: int,
-                      model_code: int, k: float, nu: float, panels: int = 250) -> np.ndarray:
+def reference_outputs(vertices: Vertices, near_field: NearField, R_b_from_local: np.ndarray, lines: Lines,
+                      model: Model, panels: int = 250) -> np.ndarray:
     """The 12 outputs of the lifting-line path wake (receiver at the origin) by brute force."""
-    I0, I1 = reference_integrals(verts, age, gamma0, gamma, near_field, R_b_from_local, segments_b,
-                                 model_code, k, nu, panels)
+    I0, I1 = reference_integrals(vertices, near_field, R_b_from_local, lines.segments_b, model, panels)
     out = np.empty(OUT_SIZE)
-    combine(I0, I1, w_alpha, w_beta, lengths_m, rate_terms, out)
+    combine(I0, I1, lines.w_alpha, lines.w_beta, lines.lengths_m, model.rate_terms, out)
     return out
 
 
-def reference_integrals(verts: np.ndarray, age: np.ndarray, gamma0: np.ndarray, gamma: np.ndarray,
-                        near_field: NearField, R_b_from_local: np.ndarray, segments_b: np.ndarray,
-                        model_code: int, k: float, nu: float, panels: int = 250
+def reference_integrals(vertices: Vertices, near_field: NearField, R_b_from_local: np.ndarray,
+                        segments_b: np.ndarray, model: Model, panels: int = 250
                         ) -> tuple[np.ndarray, np.ndarray]:
     """Half-line integrals I0, I1 (6, 3), receiver body axes, m/s, by brute force: every
-    native segment of the unmerged wake (receiver c.m. at the local origin), ``panels``
-    panels of 8 Gauss-Legendre points per half-line."""
+    native segment of the unmerged wake (``vertices``, receiver c.m. at the local origin),
+    ``panels`` panels of 8 Gauss-Legendre points per half-line."""
+    verts, age, gamma0, gamma = vertices
     if near_field is not NearField.LIFTING_LINE:
         raise ValueError("the reference covers the lifting-line near field")
     # vortex age at the receiver, as the kernel defines it
@@ -167,7 +179,7 @@ def reference_integrals(verts: np.ndarray, age: np.ndarray, gamma0: np.ndarray, 
             best = dist[j]
             tau = age[j] + t[j] * (age[j + 1] - age[j])
             g0 = gamma0[j] + t[j] * (gamma0[j + 1] - gamma0[j])
-    fam, _, c = core_parameters(model_code, k, nu, tau, g0)
+    fam, _, c = core_parameters(model.model_code, model.core_coefficient, model.viscosity_m2_s, tau, g0)
     g_seg = 0.5 * (gamma[:-1] + gamma[1:])
     As = np.concatenate([verts[:-1, 0], verts[1:, 1], verts[:1, 1]])
     Bs = np.concatenate([verts[1:, 0], verts[:-1, 1], verts[:1, 0]])
@@ -187,45 +199,29 @@ def reference_integrals(verts: np.ndarray, age: np.ndarray, gamma0: np.ndarray, 
     return I0, I1
 
 
-def kernel_error(sim, path: PathBridge) -> float:
-    """Worst relative error (wind, gradients, rates groups) of the kernel, every coupled pair."""
-    h, cfg = path.history, path.config
-    raw = sim.raw
-    from jsbsim_wake.physics.geodesy import R_ned_from_ecef
-    from jsbsim_wake.units import M_PER_FT
-    ecef = raw[:, 4:7] * M_PER_FT
+def kernel_error(parts: StepParts, tel: Tel, path: PathWake, history: WakeHistory, cfg: PathWakeConfig) -> float:
+    """Worst relative error (wind, gradients, rates groups) of the path kernel with ``cfg``'s merging,
+    every pair coupled in ``tel``, against :func:`reference_outputs`."""
+    frames, run, receivers, rows = parts.frames, parts.run, parts.receivers, tel.aircraft
     worst = 0.0
-    cap = h.capacity + 1
-    verts, age, g0, gam = np.empty((cap, 2, 3)), np.empty(cap), np.empty(cap), np.empty(cap)
-    for i in range(len(sim.vehicles)):
-        for k in range(len(sim.vehicles)):
-            if i == k or not np.isfinite(sim.telemetry.pairs[i, k, 0]):
+    vertices = Vertices.empty(history.capacity + 1)
+    n = rows.shape[0]
+    for i in range(n):
+        for k in range(n):
+            if i == k or not np.isfinite(tel.pairs[i, k, PAIR.TAU_S]):
                 continue
-            R_i = R_ned_from_ecef(raw[i, 1], raw[i, 2])
-            R_k = R_ned_from_ecef(raw[k, 1], raw[k, 2])
-            R_bk = R_b_from_ned(*raw[k, 10:13]) @ R_k
-            tips_w = ecef[k] + sim._tips[k] @ R_bk
-            gamma_now = _gamma_now(sim, k)
-            nv = gather_vertices(h.pos_w, h.t_emit, h.gamma0, h.gamma, h.head, h.count, k, raw[k, 0],
-                                 tips_w, gamma_now, R_i, ecef[i], verts, age, g0, gam)
-            R_bi = R_b_from_ned(*raw[i, 10:13])
+            tips_w = frames.ecef_m[k] + run.tips_b[k] @ frames.R_b_from_ecef[k]
+            nv = gather_vertices(path.nodes, k, rows[k, AC.T_S], tips_w, rows[k, AC.GAMMA_M2_S],
+                                 frames.R_ned_from_ecef[i], frames.ecef_m[i], vertices)
+            R_bi = frames.R_b_from_ned[i]
             out, diag = np.empty(OUT_SIZE), np.empty(4)
-            path_evaluate(np.zeros(3), R_bi, sim._segments[i], sim._w_alpha[i], sim._w_beta[i],
-                          sim._lengths[i], sim.model.rate_terms, sim._code, sim._k, sim._nu,
-                          verts, age, g0, gam, nv, NEAR_FIELD_CODE[cfg.near_field],
-                          np.array([1.0, 0.0, 0.0]), cfg.merge_ratio, cfg.cull_distance_m, out, diag)
-            ref = reference_outputs(verts[:nv], age[:nv], g0[:nv], gam[:nv], cfg.near_field, R_bi,
-                                    sim._segments[i], sim._w_alpha[i], sim._w_beta[i], sim._lengths[i],
-                                    sim.model.rate_terms, sim._code, sim._k, sim._nu)
+            lines = lines_of(receivers, i)
+            path_evaluate(np.zeros(3), R_bi, lines, receivers.model, vertices, nv, cfg.options(),
+                          np.array([1.0, 0.0, 0.0]), out, diag)
+            used = Vertices(*(a[:nv] for a in vertices))
+            ref = reference_outputs(used, cfg.near_field, R_bi, lines, receivers.model)
             worst = max(worst, relative_error(out, ref))
     return worst
-
-
-def _gamma_now(sim, k: int) -> float:
-    from jsbsim_wake.units import KG_M3_PER_SLUG_FT3, M_PER_FT, N_PER_LBF
-    r = sim.raw[k]
-    V = r[18] * M_PER_FT
-    return r[21] * N_PER_LBF / (r[20] * KG_M3_PER_SLUG_FT3 * V * sim._span_eff[k])
 
 
 # ----------------------------------------------------------------------------- plot
@@ -236,28 +232,25 @@ def plot_turn(out_png: Path, scenario: str = "refueling-racetrack", t_end_s: flo
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
-    from jsbsim_wake.sim.run import RunOptions, Runner
+    from jsbsim_wake.sim.loop import StepLoop
+    from jsbsim_wake.sim.run_summary import RunOptions
     sc = load_scenario(scenario)
-    runner = Runner(sc, RunOptions(duration_s=t_end_s))
-    runner.sim.set_wake_mode(WakeMode.PATH, sc.wake_path)
+    loop = StepLoop(replace(sc, wake=WakeMode.PATH), RunOptions(duration_s=t_end_s))
     track: list[np.ndarray] = []
-    sim = runner.sim
-    orig_couple = sim.couple
-
-    def couple() -> None:
-        orig_couple()
-        track.append(sim.telemetry.aircraft[:, 4:7].copy())
-    sim.couple = couple                # record the tracks as the run goes
-    summary = runner.run()
+    sim = loop.sim
+    if loop.start():
+        while not loop.done:           # record the tracks as the run goes
+            track.append(sim.telemetry.aircraft[:, AC.N_M:AC.D_M + 1].copy())
+            loop.act()
+    summary = loop.finish()
     tel = sim.telemetry
     tr = np.array(track)
-    h = sim._path.history
+    h = sim.history
     lead = 0
     n = int(h.count[lead])
     idx = [(int(h.head[lead]) - q) % h.capacity for q in range(n)]
     nodes_ned = (h.pos_w[lead, idx] - sim.origin_ecef_m) @ sim.R_ned0_from_ecef.T
     from jsbsim_wake.physics.geometry import effective_tips_b
-    from jsbsim_wake.sim.telemetry import AC
     row = tel.aircraft[lead]
     p_lead = row[AC.N_M:AC.D_M + 1]
     R_lead = R_b_from_ned(*row[AC.PHI_RAD:AC.PSI_RAD + 1])
@@ -272,7 +265,7 @@ def plot_turn(out_png: Path, scenario: str = "refueling-racetrack", t_end_s: flo
         return -(c * d[..., 0] + s * d[..., 1]), -s * d[..., 0] + c * d[..., 1]
 
     fig, (ax, ax2) = plt.subplots(1, 2, figsize=(14, 6.5), gridspec_kw={"width_ratios": [1.6, 1]})
-    recent = tr[-int(round(cfg_history_s(sim) / sim.dt_s)) - 1:]
+    recent = tr[-int(round(sim.path_config.history_s / sim.dt_s)) - 1:]
     L = 0.0
     for f, colr, name in ((0, "tab:red", "right"), (1, "tab:blue", "left")):
         fil = np.vstack([tips_now[f][None], nodes_ned[:, f]])        # live segment + nodes
@@ -323,11 +316,6 @@ def plot_turn(out_png: Path, scenario: str = "refueling-racetrack", t_end_s: flo
     return out_png
 
 
-def cfg_history_s(sim) -> float:
-    """History length of a co-simulation in path mode, s."""
-    return sim.path_config.history_s
-
-
 def main(argv: list[str] | None = None) -> int:
     ap = argparse.ArgumentParser(prog="python -m jsbsim_wake.bench.path", description=__doc__.split("\n")[0])
     ap.add_argument("--scenario", default="refueling-racetrack")
@@ -350,8 +338,8 @@ def format_text(r: PathBench) -> str:
     return "\n".join([
         f"path-mode wake, scenario {r.scenario!r}, {r.history_s:g} s of history "
         f"({r.nodes_per_generator} nodes per generator); medians over the steps",
-        f"  straight bridge (paper filaments)  {r.straight_us_per_step:8.2f} us/step",
-        f"  path bridge                        {r.path_us_per_step:8.2f} us/step   ratio {r.ratio:.2f}"
+        f"  coupling, straight (paper filaments)  {r.straight_us_per_step:8.2f} us/step",
+        f"  coupling, path                        {r.path_us_per_step:8.2f} us/step   ratio {r.ratio:.2f}"
         f"   ({r.evaluations_per_step} field evaluations/step)",
         f"  kernel vs fine reference           " + ("not measured (--no-accuracy)" if r.max_rel_error is None else
                                                      f"{r.max_rel_error:.2e} (merging off: {r.max_rel_error_no_merge:.2e})")])

@@ -31,6 +31,7 @@ import numpy as np
 from jsbsim_wake.scenario import Scenario, load_scenario, parse_scenario
 from jsbsim_wake.sim.loop import StepLoop
 from jsbsim_wake.sim.run_summary import RunOptions
+from jsbsim_wake.telemetry import PAIR
 from jsbsim_wake.tomlfile import read_named_toml
 
 SIZES = (2, 4, 8)
@@ -92,47 +93,37 @@ def echelon(n: int, spacing_span: tuple[float, float] = (2.0, 0.85), duration_s:
 
 
 def _measure(sc: Scenario, tmp: Path, steps: int, repeats: int) -> FormationCost:
-    loop = StepLoop(sc, RunOptions(out_path=tmp / f"{sc.name}.mcap"))
+    loop = StepLoop(sc, RunOptions(out_path=tmp / f"{sc.name}.mcap", profile=True))
     bare = StepLoop(sc, RunOptions())
     for lp in (loop, bare):
         if not lp.start():
             raise RuntimeError(f"bench: {sc.name} did not start: {lp.reason}")
     for _ in range(120):
         loop.act()
-    loop._recorder.sync()
-    io = bare.sim.io
-    getters, setters, writes, reads = io.getters, io.setters, io.writes, io.reads
-    runs = [v.fdm.run for v in bare.sim.vehicles]
-    pairs = int(np.isfinite(loop.sim.telemetry.pairs[:, :, 0]).sum())
-    sense0 = loop._sense
-    sense_s = [0.0]
+    loop.flush()
+    sim = bare.sim
+    getters, setters = sim.io.getters, sim.io.setters
+    reads, writes = sim.io.arrays.reads, sim.io.arrays.writes
+    pairs = int(np.isfinite(loop.sim.telemetry.pairs[:, :, PAIR.TAU_S]).sum())
     pc = time.perf_counter
-
-    def timed_sense() -> None:      # the loop's own sensed half, timed where it is called
-        t0 = pc()
-        sense0()
-        sense_s[0] += pc() - t0
-
-    loop._sense = timed_sense
     lt, st, ft, bt = [], [], [], []
     for _ in range(repeats):
-        sense_s[0] = 0.0
+        sense0 = loop.sense_seconds
         t0 = pc()
         for _ in range(steps):
             loop.act()
         lt.append((pc() - t0) / steps * 1e6)
-        st.append(sense_s[0] / steps * 1e6)
+        st.append((loop.sense_seconds - sense0) / steps * 1e6)
         t0 = pc()
-        for _ in range(steps):
+        for _ in range(steps):     # the floor: the property reads and writes of a step and run(), nothing else
             reads[:] = [g() for g in getters]
             for setter, value in zip(setters, writes.tolist()):
                 setter(value)
-            for r in runs:
-                r()
+            sim.run_fdms(0.0)
         ft.append((pc() - t0) / steps * 1e6)
         t0 = pc()
         for _ in range(steps):
-            bare.sim.step_bare()
+            sim.run_fdms(0.0)
         bt.append((pc() - t0) / steps * 1e6)
     if loop.done:
         raise RuntimeError(f"bench: {sc.name} stopped early: {loop.reason}")

@@ -27,11 +27,12 @@ from dataclasses import dataclass
 import numpy as np
 
 from jsbsim_wake.control.kernel import relative_position_about
+from jsbsim_wake.physics.geodesy import R_ned_from_ecef
 from jsbsim_wake.control.layout import CTL
 from jsbsim_wake.scenario import Reference, Scenario, parse_scenario
 from jsbsim_wake.sim.loop import StepLoop
 from jsbsim_wake.sim.run_summary import RunOptions
-from jsbsim_wake.sim.telemetry import AC
+from jsbsim_wake.telemetry import AC
 from jsbsim_wake.tomlfile import read_named_toml
 
 
@@ -80,7 +81,8 @@ def _formation_errors(rows: np.ndarray, leader_index: tuple[int, ...], R_vl_from
         while leader_index[j] >= 0:
             station += rows[j, AC.CMD_X_M:AC.CMD_Z_M + 1]
             j = leader_index[j]
-        out[i] = np.array(relative_position_about(rows, i, j, R_vl_from_ecef)) - station
+        R_ned_from_ecef_root = R_ned_from_ecef(rows[j, AC.LAT_RAD], rows[j, AC.LON_RAD])
+        out[i] = np.array(relative_position_about(rows, i, j, R_ned_from_ecef_root, R_vl_from_ecef)) - station
 
 
 @dataclass

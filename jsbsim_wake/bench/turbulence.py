@@ -71,27 +71,24 @@ class TurbulenceBench:
 
 
 @njit(cache=True)
-def _turbulence_loop(n_steps, values, levels, keys, cache, wind, positions, R_b, airspeed, span, tips, gain,
-                     sections, p_state, state, work, out, v_step):
+def _turbulence_loop(n_steps, field, rotary, positions, R_b, airspeed, out, v_step):
     acc = 0.0
     for i in range(n_steps):
         for a in range(positions.shape[0]):
             positions[a, 0] += v_step * COS_TRACK
             positions[a, 1] += v_step * SIN_TRACK
-        turbulence_step(values, levels, keys, cache, wind, i * DT_S, DT_S, positions, R_b, airspeed, span, tips,
-                        gain, sections, p_state, state, work, out)
+        turbulence_step(field, rotary, i * DT_S, DT_S, positions, R_b, airspeed, out)
         acc += out[0, 0]
     return acc
 
 
 @njit(cache=True)
-def _wake_loop(n_steps, rx_state, seg, wa, wb, ln, rate_terms, code, kc, nu, gen_state, tips, out, diag,
-               v_step):
+def _wake_loop(n_steps, rx_state, lines, model, gen_state, tips, out, diag, v_step):
     acc = 0.0
     for i in range(n_steps):
         rx_state[0] += v_step
         gen_state[0, 0] += v_step
-        evaluate(rx_state, seg, wa, wb, ln, rate_terms, code, kc, nu, gen_state, tips, out, diag)
+        evaluate(rx_state, lines, model, gen_state, tips, out, diag)
         acc += out[0]
     return acc
 
@@ -122,7 +119,7 @@ def run(steps: int = 12000, repeats: int = 5, seed: int = 1) -> TurbulenceBench:
             peak = tracemalloc.get_traced_memory()[1]
             tracemalloc.stop()
     f = shared.field
-    head, tail = shared.kernel_args()
+    field, rotary = shared.arrays, shared.rotary
     # a generic start and track, as a run's would be (not on the tiles' edges, not along their axes)
     positions = np.array([[1234.5, 6789.0, -ALTITUDE_M], [1234.5 - 28.0 * COS_TRACK, 6789.0 - 28.0 * SIN_TRACK,
                                                           -ALTITUDE_M + 10.0]])
@@ -130,19 +127,17 @@ def run(steps: int = 12000, repeats: int = 5, seed: int = 1) -> TurbulenceBench:
     out = shared.new_output()
     v_step = AIRSPEED_MPS * DT_S
     airspeed = np.array(speeds)
-    _turbulence_loop(10, *head, positions, R_b, airspeed, *tail, out, v_step)
+    _turbulence_loop(10, field, rotary, positions, R_b, airspeed, out, v_step)
     tables = ReceiverTables.build(RECEIVER, model)
     rx_state = np.array([-28.0, 0.0, -ALTITUDE_M + 10.0, 0.0, 0.06, 0.0])
     gen_state = np.array([[0.0, 0.0, -ALTITUDE_M, 0.0, 0.05, 0.0, 0.05, 0.0, AIRSPEED_MPS, 150.0]])
     tips = effective_tips_b(TANKER)[None]
     w_out, diag = np.empty(OUT_SIZE), np.empty((1, DIAG_SIZE))
-    wake_args = (rx_state, tables.segments_b, tables.w_alpha, tables.w_beta, tables.lengths_m,
-                 tables.rate_terms, tables.model_code, tables.core_coefficient, tables.viscosity_m2_s,
-                 gen_state, tips, w_out, diag, v_step)
+    wake_args = (rx_state, tables.lines, tables.model, gen_state, tips, w_out, diag, v_step)
     _wake_loop(10, *wake_args)
     turb, wake = [], []
     for _ in range(repeats):       # interleaved, median of each
-        turb.append(_timed(_turbulence_loop, steps, *head, positions, R_b, airspeed, *tail, out, v_step))
+        turb.append(_timed(_turbulence_loop, steps, field, rotary, positions, R_b, airspeed, out, v_step))
         wake.append(_timed(_wake_loop, steps, *wake_args))
     turb_a = np.median(np.array(turb), axis=0) / (steps * positions.shape[0]) * 1e6
     wake_a = np.median(np.array(wake), axis=0) / steps * 1e6
@@ -242,7 +237,7 @@ def recorded_statistics(spectrum: str = "von_karman", seeds: int = 4, seconds: f
     from jsbsim_wake.physics.turbulence.spectra import psd_longitudinal, psd_per_hz, psd_transverse
     from jsbsim_wake.scenario import bundled_scenarios
     from jsbsim_wake.session import Session
-    from jsbsim_wake.sim.telemetry import AC
+    from jsbsim_wake.telemetry import AC
 
     sp = Spectrum(spectrum)
     base = bundled_scenarios()["refueling"].read_text()

@@ -21,7 +21,7 @@ from jsbsim_wake.mavlink import MavlinkStreamer, SigningConfig
 from jsbsim_wake.mavlink.endpoint import Endpoint, parse_endpoint
 from jsbsim_wake.mavlink.params import ParameterSource
 from jsbsim_wake.mavlink.status import FuelSource
-from jsbsim_wake.sim.telemetry import Telemetry
+from jsbsim_wake.telemetry import Telemetry
 
 DEFAULT_RATE_HZ = 10.0
 MAX_RATE_HZ = 1000.0

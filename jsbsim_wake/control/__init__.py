@@ -2,7 +2,7 @@
 
 One compiled kernel flies every aircraft (:func:`~.kernel.autopilot_step`),
 on SI values (radians, metres, seconds) read from one telemetry row per
-aircraft (:class:`jsbsim_wake.sim.telemetry.AC`), in two roles
+aircraft (:class:`jsbsim_wake.telemetry.AC`), in two roles
 (:class:`~.layout.RoleCode`):
 
 * leader -- holds airspeed and altitude and either a heading, a turn rate or

@@ -1,7 +1,7 @@
 """The built-in autopilots of every aircraft, one compiled call per step.
 
 :func:`autopilot_step` flies all aircraft at once from their telemetry rows
-(:class:`~jsbsim_wake.sim.telemetry.AC`), SI throughout (rad, m, s).  Array
+(:class:`~jsbsim_wake.telemetry.AC`), SI throughout (rad, m, s).  Array
 layouts: :mod:`~.layout`; set-up: :mod:`~.pack`.  Callable from Python and
 from other ``@njit`` functions.
 
@@ -42,7 +42,7 @@ Vertical: pitch = trim + flight-path feed-forward + PID(e_z, e_z');
 lateral: bank = rotating-frame feed-forward - PID(e_y, e_y');
 longitudinal: throttle = trim + load-factor feed-forward + PID(e_x, e_x').
 
-**String-stable references** (:func:`formation_autopilot_step`,
+**String-stable references** (:func:`autopilot_step`,
 :func:`formation_trailer_step`): per trailer (``reference``, columns
 :class:`~.layout.REF`) the station is measured from its leader only
 (PREDECESSOR, the law above, bit for bit), from the formation leader at the
@@ -71,14 +71,17 @@ replaced, so that replaying their recorded inputs gives the same controls
 from __future__ import annotations
 
 import math
+from typing import TYPE_CHECKING, NamedTuple
 
 import numpy as np
 from numba import njit
 
 from jsbsim_wake.control.layout import (CMD, CTL, G, REF, S, TR, LateralMode, PidTerm, ReferenceMode,
                                         RoleCode)
-from jsbsim_wake.physics.geodesy import R_ned_from_ecef
-from jsbsim_wake.sim.telemetry import AC
+from jsbsim_wake.telemetry import AC
+
+if TYPE_CHECKING:
+    from jsbsim_wake.control.pack import Pilot
 
 #: Standard gravity, m/s^2 (the turn kinematics only need it to a few digits).
 G_MPS2 = 9.80665
@@ -241,10 +244,10 @@ def attitude_loops(rows: np.ndarray, i: int, gains: np.ndarray, trim: np.ndarray
 # ------------------------------------------------------------------- leader
 
 @njit(cache=True)
-def leader_step(rows: np.ndarray, i: int, gains: np.ndarray, trim: np.ndarray,
-                state: np.ndarray, commands: np.ndarray, dt_s: float,
-                controls_out: np.ndarray) -> None:
-    """Controls of leader ``i`` from its row and ``commands[i]`` (CMD's leader columns)."""
+def leader_step(rows: np.ndarray, i: int, pilot: Pilot, dt_s: float) -> None:
+    """Controls of leader ``i`` (into ``pilot.controls``) from its row and ``pilot.commands[i]``
+    (CMD's leader columns)."""
+    gains, trim, state, commands, controls_out = pilot.gains, pilot.trim, pilot.state, pilot.commands, pilot.controls
     v = rows[i, AC.VTAS_MPS]
     psi = rows[i, AC.PSI_RAD]
     psi_dot = heading_rate(rows, i)
@@ -367,17 +370,30 @@ def turn_feedforward_about(rows: np.ndarray, i: int, leader: int, state: np.ndar
     return bank, bank_rate
 
 
-@njit(cache=True)
-def station_controls(rows: np.ndarray, i: int, gains: np.ndarray, trim: np.ndarray, state: np.ndarray,
-                     ex: float, ey: float, ez: float, ex_dot: float, ey_dot: float, ez_dot: float,
-                     sink_mps: float, bank_ff: float, bank_ff_rate: float, dt_s: float,
-                     controls_out: np.ndarray) -> None:
-    """Controls of trailer ``i`` from its station error and the feed-forwards.
+class StationError(NamedTuple):
+    """What a station keeper flies on (:func:`station_controls`).
 
-    ``ex, ey, ez``: position minus station (behind, right, down), m, and their
-    rates, m/s; ``sink_mps``: the station's descent rate (flight-path
-    feed-forward); ``bank_ff``, ``bank_ff_rate``: :func:`turn_feedforward_about`.
+    ex, ey, ez: position minus station (behind, right, down), m, and ex_dot, ey_dot,
+    ez_dot their rates, m/s; sink_mps: the station's descent rate (flight-path
+    feed-forward), m/s; bank_ff, bank_ff_rate: :func:`turn_feedforward_about`, rad, rad/s.
     """
+
+    ex: float
+    ey: float
+    ez: float
+    ex_dot: float
+    ey_dot: float
+    ez_dot: float
+    sink_mps: float
+    bank_ff: float
+    bank_ff_rate: float
+
+
+@njit(cache=True)
+def station_controls(rows: np.ndarray, i: int, pilot: Pilot, error: StationError, dt_s: float) -> None:
+    """Controls of trailer ``i`` (into ``pilot.controls``) from its station error and the feed-forwards."""
+    gains, trim, state, controls_out = pilot.gains, pilot.trim, pilot.state, pilot.controls
+    ex, ey, ez, ex_dot, ey_dot, ez_dot, sink_mps, bank_ff, bank_ff_rate = error
     v = _max(rows[i, AC.VTAS_MPS], 1.0)
     gamma_ff = -math.asin(clip(sink_mps / v, -0.5, 0.5))
     theta_cmd = (trim[i, TR.THETA_RAD] + gamma_ff
@@ -397,11 +413,14 @@ def station_controls(rows: np.ndarray, i: int, gains: np.ndarray, trim: np.ndarr
 
 
 @njit(cache=True)
-def trailer_step(rows: np.ndarray, i: int, leader: int, gains: np.ndarray, trim: np.ndarray,
-                 state: np.ndarray, commands: np.ndarray, dt_s: float,
-                 controls_out: np.ndarray) -> None:
-    """Controls of trailer ``i`` holding ``commands[i]`` (CMD's trailer columns) behind ``leader``."""
-    x_dot, y_dot, z_dot = relative_rate_mps(rows, i, leader)
+def trailer_step(rows: np.ndarray, i: int, leader: int, pilot: Pilot, dt_s: float) -> None:
+    """Controls of trailer ``i`` holding ``pilot.commands[i]`` (CMD's trailer columns) behind ``leader``.
+
+    Its position relative to ``leader`` and that position's rate are the rows' ``REL_*``
+    and ``REL_*_RATE_MPS`` (:func:`fill_relative_rates`).
+    """
+    state, commands = pilot.state, pilot.commands
+    x_dot, y_dot, z_dot = rows[i, AC.REL_X_RATE_MPS], rows[i, AC.REL_Y_RATE_MPS], rows[i, AC.REL_Z_RATE_MPS]
     ex = rows[i, AC.REL_X_M] - commands[i, CMD.X_M]
     ey = rows[i, AC.REL_Y_M] - commands[i, CMD.Y_M]
     ez = rows[i, AC.REL_Z_M] - commands[i, CMD.Z_M]
@@ -411,8 +430,8 @@ def trailer_step(rows: np.ndarray, i: int, leader: int, gains: np.ndarray, trim:
     # the feed-forward's filters and the PIDs keep separate state: the order is free
     sink_mps = rows[leader, AC.VD_MPS] + commands[i, CMD.Z_RATE_MPS]
     bank_ff, bank_ff_rate = turn_feedforward(rows, i, leader, state, commands, dt_s)
-    station_controls(rows, i, gains, trim, state, ex, ey, ez, ex_dot, ey_dot, ez_dot, sink_mps,
-                     bank_ff, bank_ff_rate, dt_s, controls_out)
+    station_controls(rows, i, pilot, StationError(ex, ey, ez, ex_dot, ey_dot, ez_dot, sink_mps, bank_ff,
+                                                  bank_ff_rate), dt_s)
 
 
 # ------------------------------------------------- string-stable references
@@ -443,19 +462,20 @@ def chain_station(i: int, leader_index: np.ndarray, role_code: np.ndarray, comma
 
 
 @njit(cache=True)
-def relative_position_about(rows: np.ndarray, i: int, ref: int, R_vl_from_ecef: np.ndarray
-                            ) -> tuple[float, float, float]:
+def relative_position_about(rows: np.ndarray, i: int, ref: int, R_ned_from_ecef_ref: np.ndarray,
+                            R_vl_from_ecef: np.ndarray) -> tuple[float, float, float]:
     """Position of aircraft ``i`` relative to aircraft ``ref``, ``ref``'s heading frame, m.
 
-    As the bridge's ``REL_*``: the difference is rotated into ``ref``'s local
-    NED (its ``LAT_RAD``/``LON_RAD``), exact on the ellipsoid.  The rows'
-    ``N_M, E_M, D_M`` are in the run's VL frame, ``R_vl_from_ecef`` (3, 3) its
-    rotation from ECEF; their difference is a plain ECEF difference rotated.
+    As the read stage's ``REL_*``: the difference is rotated into ``ref``'s local
+    NED (``R_ned_from_ecef_ref`` (3, 3), at its latitude and longitude), exact on the
+    ellipsoid.  The rows' ``N_M, E_M, D_M`` are in the run's VL frame,
+    ``R_vl_from_ecef`` (3, 3) its rotation from ECEF; their difference is a plain ECEF
+    difference rotated.
     """
     dn = rows[i, AC.N_M] - rows[ref, AC.N_M]
     de = rows[i, AC.E_M] - rows[ref, AC.E_M]
     dd = rows[i, AC.D_M] - rows[ref, AC.D_M]
-    R = R_ned_from_ecef(rows[ref, AC.LAT_RAD], rows[ref, AC.LON_RAD])
+    R = R_ned_from_ecef_ref
     d = np.empty(3)
     for r in range(3):
         acc = 0.0
@@ -469,10 +489,8 @@ def relative_position_about(rows: np.ndarray, i: int, ref: int, R_vl_from_ecef: 
 
 
 @njit(cache=True)
-def formation_trailer_step(rows: np.ndarray, i: int, leader: int, root: int, weight: float,
-                           R_vl_from_ecef: np.ndarray, leader_index: np.ndarray, role_code: np.ndarray,
-                           gains: np.ndarray, trim: np.ndarray, state: np.ndarray, commands: np.ndarray,
-                           dt_s: float, controls_out: np.ndarray) -> None:
+def formation_trailer_step(rows: np.ndarray, i: int, leader: int, root: int, weight: float, pilot: Pilot,
+                           dt_s: float) -> None:
     """Trailer ``i`` with leader-and-predecessor information (``REF`` modes LEADER and BLEND).
 
     The station error is a weighted sum of two errors::
@@ -507,10 +525,11 @@ def formation_trailer_step(rows: np.ndarray, i: int, leader: int, root: int, wei
     position (the one that makes the wake).  The weight is a gain
     (``[trailer] predecessor_weight``); its choice is in the README.
     """
-    sx, sy, sz, sx_dot, sy_dot, sz_dot = chain_station(i, leader_index, role_code, commands)
-    rx, ry, rz = relative_position_about(rows, i, root, R_vl_from_ecef)
+    state, commands = pilot.state, pilot.commands
+    sx, sy, sz, sx_dot, sy_dot, sz_dot = chain_station(i, pilot.leader_index, pilot.role_code, commands)
+    rx, ry, rz = relative_position_about(rows, i, root, pilot.R_ned_from_ecef[root], pilot.R_vl_from_ecef)
     rx_dot, ry_dot, rz_dot = relative_rate_about(rows, i, root, rx, ry)
-    px_dot, py_dot, pz_dot = relative_rate_mps(rows, i, leader)
+    px_dot, py_dot, pz_dot = rows[i, AC.REL_X_RATE_MPS], rows[i, AC.REL_Y_RATE_MPS], rows[i, AC.REL_Z_RATE_MPS]
     w = weight
     u = 1.0 - weight
     ex = w * (rows[i, AC.REL_X_M] - commands[i, CMD.X_M]) + u * (rx - sx)
@@ -521,59 +540,51 @@ def formation_trailer_step(rows: np.ndarray, i: int, leader: int, root: int, wei
     ez_dot = w * (pz_dot - commands[i, CMD.Z_RATE_MPS]) + u * (rz_dot - sz_dot)
     sink_mps = rows[root, AC.VD_MPS] + sz_dot
     bank_ff, bank_ff_rate = turn_feedforward_about(rows, i, root, state, sx, sy, sx_dot, sy_dot, dt_s)
-    station_controls(rows, i, gains, trim, state, ex, ey, ez, ex_dot, ey_dot, ez_dot, sink_mps,
-                     bank_ff, bank_ff_rate, dt_s, controls_out)
+    station_controls(rows, i, pilot, StationError(ex, ey, ez, ex_dot, ey_dot, ez_dot, sink_mps, bank_ff,
+                                                  bank_ff_rate), dt_s)
 
 
 # --------------------------------------------------------------- every one
 
 @njit(cache=True)
-def autopilot_step(rows: np.ndarray, leader_index: np.ndarray, role_code: np.ndarray,
-                   gains: np.ndarray, trim: np.ndarray, state: np.ndarray,
-                   commands: np.ndarray, dt_s: float, controls_out: np.ndarray) -> None:
-    """One step of every aircraft's autopilot.
+def fill_relative_rates(rows: np.ndarray, leader_index: np.ndarray) -> None:
+    """Every trailer's ``REL_*_RATE_MPS`` from its ``REL_*`` and the velocities (:func:`relative_rate_mps`).
 
-    ``rows``: telemetry (n, len(AC)), read only; ``leader_index`` (n,) int64;
-    ``role_code`` (n,) int64 of :class:`RoleCode`; ``gains`` (n, len(G));
-    ``trim`` (n, len(TR)); ``state`` (n, len(S)), updated in place;
-    ``commands`` (n, len(CMD)); ``dt_s`` the step, s; ``controls_out``
-    (n, len(CTL)), written.  The aircraft are independent of each other's
-    controls, so their order does not matter.
+    The step's read stage does this; call it on rows filled by other means.
     """
     for i in range(rows.shape[0]):
-        if role_code[i] == RoleCode.LEADER:
-            leader_step(rows, i, gains, trim, state, commands, dt_s, controls_out)
-        elif role_code[i] == RoleCode.TRAILER:
-            trailer_step(rows, i, leader_index[i], gains, trim, state, commands, dt_s,
-                         controls_out)
+        L = leader_index[i]
+        if L >= 0:
+            x_dot, y_dot, z_dot = relative_rate_mps(rows, i, L)
+            rows[i, AC.REL_X_RATE_MPS] = x_dot
+            rows[i, AC.REL_Y_RATE_MPS] = y_dot
+            rows[i, AC.REL_Z_RATE_MPS] = z_dot
 
 
 @njit(cache=True)
-def formation_autopilot_step(rows: np.ndarray, leader_index: np.ndarray, role_code: np.ndarray,
-                             reference: np.ndarray, R_vl_from_ecef: np.ndarray, gains: np.ndarray,
-                             trim: np.ndarray, state: np.ndarray, commands: np.ndarray, dt_s: float,
-                             controls_out: np.ndarray) -> None:
-    """:func:`autopilot_step` with each trailer's station reference chosen by ``reference``.
+def autopilot_step(rows: np.ndarray, pilot: Pilot, dt_s: float) -> None:
+    """One step of every aircraft's autopilot, each trailer's station reference chosen by ``pilot.reference``.
 
-    ``reference`` (n, len(REF)): per trailer a :class:`ReferenceMode`, the
-    root of its chain and the predecessor weight (:func:`~.pack.pack_reference`);
-    ``R_vl_from_ecef`` (3, 3): the run's VL frame (for the position relative
-    to the root).  PREDECESSOR trailers fly :func:`trailer_step` exactly;
+    ``rows``: telemetry (n, len(AC)), read only, with the relative rates
+    (:func:`fill_relative_rates`); ``pilot``: the :class:`~.pack.Pilot` (its state updated,
+    its controls written); ``dt_s`` the step, s.  The aircraft are independent of each
+    other's controls, so their order does not matter.  Per trailer ``reference`` (n,
+    len(REF)) holds a :class:`ReferenceMode`, the root of its chain and the predecessor
+    weight (:func:`~.pack.pack_reference`): PREDECESSOR trailers fly :func:`trailer_step`,
     LEADER and BLEND ones :func:`formation_trailer_step`.
     """
+    role_code, reference, leader_index = pilot.role_code, pilot.reference, pilot.leader_index
     for i in range(rows.shape[0]):
         if role_code[i] == RoleCode.LEADER:
-            leader_step(rows, i, gains, trim, state, commands, dt_s, controls_out)
+            leader_step(rows, i, pilot, dt_s)
         elif role_code[i] == RoleCode.TRAILER:
             mode = int(reference[i, REF.MODE])
             if mode == ReferenceMode.PREDECESSOR:
-                trailer_step(rows, i, leader_index[i], gains, trim, state, commands, dt_s,
-                             controls_out)
+                trailer_step(rows, i, leader_index[i], pilot, dt_s)
             else:
                 weight = 0.0 if mode == ReferenceMode.LEADER else reference[i, REF.PREDECESSOR_WEIGHT]
-                formation_trailer_step(rows, i, leader_index[i], int(reference[i, REF.ROOT]), weight,
-                                       R_vl_from_ecef, leader_index, role_code, gains, trim, state,
-                                       commands, dt_s, controls_out)
+                formation_trailer_step(rows, i, leader_index[i], int(reference[i, REF.ROOT]), weight, pilot,
+                                       dt_s)
 
 
 @njit(cache=True)
@@ -592,8 +603,8 @@ def reset_state(state: np.ndarray) -> None:
         reset_aircraft(state, i)
 
 
-__all__ = ["FILTER_TAU_S", "G_MPS2", "attitude_loops", "autopilot_step", "chain_station", "clip",
-           "formation_autopilot_step", "formation_trailer_step", "heading_rate", "leader_step",
+__all__ = ["FILTER_TAU_S", "G_MPS2", "StationError", "attitude_loops", "autopilot_step", "chain_station", "clip",
+           "fill_relative_rates", "formation_trailer_step", "heading_rate", "leader_step",
            "load_factor_excess", "pid_update", "relative_position_about", "relative_rate_about",
            "relative_rate_mps", "reset_aircraft", "reset_state", "station_controls", "trailer_step",
            "turn_feedforward", "turn_feedforward_about", "wrap_pi"]

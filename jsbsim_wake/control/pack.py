@@ -9,12 +9,13 @@ from __future__ import annotations
 
 import math
 from collections.abc import Sequence
-from dataclasses import dataclass
+from typing import NamedTuple
 
 import numpy as np
+import numpy.typing as npt
 
 from jsbsim_wake.control.gains import LeaderGains, PidGains, TrailerGains
-from jsbsim_wake.control.kernel import formation_autopilot_step, reset_state
+from jsbsim_wake.control.kernel import reset_state
 from jsbsim_wake.control.layout import (CMD, CTL, G, PID_LOOPS, REF, S, TR, LateralMode, PidTerm,
                                         ReferenceMode, RoleCode)
 from jsbsim_wake.control.signals import LeaderCommand, TrimPoint
@@ -101,7 +102,7 @@ def pack_gains(gains: Sequence[LeaderGains | TrailerGains],
 
 
 def pack_roles(gains: Sequence[LeaderGains | TrailerGains]) -> np.ndarray:
-    """``role_code`` for :func:`~.kernel.autopilot_step`, shape (n,), int64."""
+    """``Pilot.role_code``, shape (n,), int64."""
     return np.array([role_of(g) for g in gains], dtype=np.int64)
 
 
@@ -174,64 +175,77 @@ def new_commands(n_aircraft: int) -> np.ndarray:
     return np.full((n_aircraft, len(CMD)), np.nan)
 
 
-@dataclass
-class Autopilots:
-    """Every array :func:`~.kernel.autopilot_step` takes, for one run (one row per aircraft)."""
+class Pilot(NamedTuple):
+    """Every array :func:`~.kernel.autopilot_step` takes, for one run (one row per aircraft).
 
-    role_code: np.ndarray      #: (n,) int64, RoleCode
-    leader_index: np.ndarray   #: (n,) int64, -1 for a leader
-    gains: np.ndarray          #: (n, len(G))
-    trim: np.ndarray           #: (n, len(TR))
-    state: np.ndarray          #: (n, len(S)), updated by each step
-    commands: np.ndarray       #: (n, len(CMD)), to be filled (e.g. by the script tables)
-    controls: np.ndarray       #: (n, len(CTL)), written by each step
-    reference: np.ndarray      #: (n, len(REF)), each trailer's station reference
-    R_vl_from_ecef: np.ndarray  #: (3, 3), the run's VL frame (positions relative to a chain's root)
+    role_code (n,) int64 (RoleCode); leader_index (n,) int64, -1 for a leader;
+    reference (n, len(REF)): each trailer's station reference; R_vl_from_ecef (3, 3): the
+    run's VL frame (positions relative to a chain's root); R_ned_from_ecef (n, 3, 3): each
+    aircraft's local NED at the step (the step points it at its frames; a caller that fills
+    rows by other means fills it, see :func:`~jsbsim_wake.physics.geodesy.R_ned_from_ecef`);
+    gains (n, len(G)); trim (n, len(TR)); state (n, len(S)), updated by each step;
+    commands (n, len(CMD)), filled by the script; controls (n, len(CTL)), written by each step.
+    """
 
-    @classmethod
-    def build(cls, gains: Sequence[LeaderGains | TrailerGains], trims: Sequence[TrimPoint],
-              leader_index: Sequence[int], references: Sequence[ReferenceMode] | None = None,
-              R_vl_from_ecef: np.ndarray | None = None) -> Autopilots:
-        """Packed from each aircraft's role gains, trim point and leader (-1: none).
-
-        ``references``: each trailer's :class:`ReferenceMode` (default all
-        PREDECESSOR); any other needs ``R_vl_from_ecef``, the rotation of the
-        frame the telemetry's ``N_M .. D_M`` are in.
-        """
-        n = len(gains)
-        if len(leader_index) != n:
-            raise InputError(f"Autopilots: {len(leader_index)} leader indices for {n} aircraft")
-        roles = pack_roles(gains)
-        for i, (role, k) in enumerate(zip(roles, leader_index)):
-            if role == RoleCode.TRAILER and not (0 <= k < n and k != i):
-                raise InputError(f"Autopilots: trailer {i} has no valid leader (index {k})")
-        if references is None:
-            references = [ReferenceMode.PREDECESSOR] * n
-        if len(references) != n:
-            raise InputError(f"Autopilots: {len(references)} references for {n} aircraft")
-        reference = pack_reference(references, leader_index, gains)
-        needs_frame = any(r != ReferenceMode.PREDECESSOR for r, role in zip(reference[:, REF.MODE], roles)
-                          if role == RoleCode.TRAILER)
-        if R_vl_from_ecef is None:
-            if needs_frame:
-                raise InputError("Autopilots: a leader or blend reference needs R_vl_from_ecef")
-            R_vl_from_ecef = np.full((3, 3), np.nan)
-        return cls(role_code=roles, leader_index=np.asarray(leader_index, dtype=np.int64),
-                   gains=pack_gains(gains, trims), trim=pack_trim(trims), state=new_state(n),
-                   commands=new_commands(n), controls=np.zeros((n, len(CTL))), reference=reference,
-                   R_vl_from_ecef=np.ascontiguousarray(R_vl_from_ecef, dtype=np.float64))
-
-    def step(self, rows: np.ndarray, dt_s: float) -> np.ndarray:
-        """One step of every autopilot on telemetry ``rows``; returns ``controls`` (n, len(CTL))."""
-        formation_autopilot_step(rows, self.leader_index, self.role_code, self.reference,
-                                 self.R_vl_from_ecef, self.gains, self.trim, self.state,
-                                 self.commands, dt_s, self.controls)
-        return self.controls
-
-    def reset(self) -> None:
-        """Clear every integrator, filter and mode memory (a new run)."""
-        reset_state(self.state)
+    role_code: npt.NDArray[np.int64]
+    leader_index: npt.NDArray[np.int64]
+    reference: npt.NDArray[np.float64]
+    R_vl_from_ecef: npt.NDArray[np.float64]
+    R_ned_from_ecef: npt.NDArray[np.float64]
+    gains: npt.NDArray[np.float64]
+    trim: npt.NDArray[np.float64]
+    state: npt.NDArray[np.float64]
+    commands: npt.NDArray[np.float64]
+    controls: npt.NDArray[np.float64]
 
 
-__all__ = ["Autopilots", "narrowed", "new_commands", "new_state", "pack_gains", "pack_leader_command",
+def build_pilot(gains: Sequence[LeaderGains | TrailerGains], trims: Sequence[TrimPoint],
+                leader_index: Sequence[int] | np.ndarray, references: Sequence[ReferenceMode] | None = None,
+                R_vl_from_ecef: np.ndarray | None = None, R_ned_from_ecef: np.ndarray | None = None) -> Pilot:
+    """A :class:`Pilot` packed from each aircraft's role gains, trim point and leader (-1: none).
+
+    ``references``: each trailer's :class:`ReferenceMode` (default all
+    PREDECESSOR); any other needs ``R_vl_from_ecef``, the rotation of the
+    frame the telemetry's ``N_M .. D_M`` are in.  ``leader_index``, when an int64
+    array, is held (not copied); ``R_ned_from_ecef`` (n, 3, 3) likewise (default: zeros).
+    """
+    n = len(gains)
+    if len(leader_index) != n:
+        raise InputError(f"Pilot: {len(leader_index)} leader indices for {n} aircraft")
+    roles = pack_roles(gains)
+    for i, (role, k) in enumerate(zip(roles, leader_index)):
+        if role == RoleCode.TRAILER and not (0 <= k < n and k != i):
+            raise InputError(f"Pilot: trailer {i} has no valid leader (index {k})")
+    if references is None:
+        references = [ReferenceMode.PREDECESSOR] * n
+    if len(references) != n:
+        raise InputError(f"Pilot: {len(references)} references for {n} aircraft")
+    leaders = [int(k) for k in leader_index]
+    reference = pack_reference(references, leaders, gains)
+    needs_frame = any(r != ReferenceMode.PREDECESSOR for r, role in zip(reference[:, REF.MODE], roles)
+                      if role == RoleCode.TRAILER)
+    if R_vl_from_ecef is None:
+        if needs_frame:
+            raise InputError("Pilot: a leader or blend reference needs R_vl_from_ecef")
+        R_vl_from_ecef = np.full((3, 3), np.nan)
+    if R_ned_from_ecef is None:
+        R_ned_from_ecef = np.zeros((n, 3, 3))
+    index = (leader_index if isinstance(leader_index, np.ndarray) and leader_index.dtype == np.int64
+             else np.asarray(leaders, dtype=np.int64))
+    return Pilot(role_code=roles, leader_index=index, reference=reference,
+                 R_vl_from_ecef=np.ascontiguousarray(R_vl_from_ecef, dtype=np.float64),
+                 R_ned_from_ecef=R_ned_from_ecef, gains=pack_gains(gains, trims), trim=pack_trim(trims),
+                 state=new_state(n), commands=new_commands(n), controls=np.zeros((n, len(CTL))))
+
+
+def empty_pilot(n: int) -> Pilot:
+    """A :class:`Pilot` of ``n`` aircraft that flies nothing (the step before the autopilots exist)."""
+    return Pilot(role_code=np.full(n, -1, dtype=np.int64), leader_index=np.full(n, -1, dtype=np.int64),
+                 reference=np.zeros((n, len(REF))), R_vl_from_ecef=np.full((3, 3), np.nan),
+                 R_ned_from_ecef=np.zeros((n, 3, 3)), gains=np.full((n, len(G)), np.nan),
+                 trim=np.full((n, len(TR)), np.nan), state=new_state(n), commands=new_commands(n),
+                 controls=np.zeros((n, len(CTL))))
+
+
+__all__ = ["Pilot", "build_pilot", "empty_pilot", "narrowed", "new_commands", "new_state", "pack_gains", "pack_leader_command",
            "pack_reference", "pack_roles", "pack_trim", "role_of", "root_of"]

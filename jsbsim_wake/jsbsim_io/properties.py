@@ -309,15 +309,6 @@ def catalogue() -> tuple[Prop, ...]:
     return tuple(v for v in vars(P).values() if isinstance(v, Prop))
 
 
-#: What a co-simulation reads from every aircraft at every step.
-PER_STEP_READ: tuple[Prop, ...] = (
-    P.SIM_TIME_S, P.LAT_GEOD_RAD, P.LON_RAD, P.GEOD_ALT_FT,
-    P.ECEF_X_FT, P.ECEF_Y_FT, P.ECEF_Z_FT,
-    P.V_NORTH_FPS, P.V_EAST_FPS, P.V_DOWN_FPS,
-    P.PHI_RAD, P.THETA_RAD, P.PSI_RAD, P.P_RAD_S, P.Q_RAD_S, P.R_RAD_S,
-    P.ALPHA_RAD, P.BETA_RAD, P.VTAS_FPS, P.VCAS_FPS, P.RHO_SLUG_FT3,
-    P.F_WIND_Z_AERO_LBF, P.AILERON_CMD, P.ELEVATOR_CMD, P.RUDDER_CMD,
-)
 #: The initial condition of a fresh FDM is every one of these 0, written in this order (:mod:`.pool`):
 #: the velocity and the angles first, then the position, its height last.
 IC_FRESH_ORDER: tuple[Prop, ...] = (

@@ -27,7 +27,7 @@ from jsbsim_wake.record.channels import message_encoding
 from jsbsim_wake.record.encode import RunLayout
 from jsbsim_wake.record.encode_fast import FastBlockEncoder
 from jsbsim_wake.record.topics import AIRCRAFT_SCENE_TOPIC, EVENTS_TOPIC, SchemaName
-from jsbsim_wake.sim.telemetry import AC
+from jsbsim_wake.telemetry import AC
 
 LiveMessage = tuple[int, int, bytes]  #: (channel index into :attr:`LiveEncoder.topics`, log time ns, body)
 

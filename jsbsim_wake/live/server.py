@@ -155,7 +155,7 @@ def _serve_run(stdin: BinaryIO, channels: list[Any], encoder: Any, layout: Any) 
 
     from jsbsim_wake.record.channels import log_message
     from jsbsim_wake.record.protocol import split_rows
-    from jsbsim_wake.sim.telemetry import AC, PAIR
+    from jsbsim_wake.telemetry import AC, PAIR
 
     events = channels[encoder.events_channel]
     n = layout.n_aircraft

@@ -37,7 +37,7 @@ from jsbsim_wake.live.config import LiveConfig
 from jsbsim_wake.record.metadata import LogLevel, RunMetadata
 from jsbsim_wake.record.protocol import Frame, Reply, frame_bytes, rows_header, send_frame
 from jsbsim_wake.record.process import start_child
-from jsbsim_wake.sim.telemetry import Telemetry
+from jsbsim_wake.telemetry import Telemetry
 
 #: How long the server process may take to listen and declare its channels, s (it imports the SDK and numpy).
 START_TIMEOUT_S = 60.0

@@ -19,7 +19,7 @@ from pymavlink.dialects.v20 import common as mavlink2
 from jsbsim_wake.mavlink.signing import SigningConfig
 from jsbsim_wake.mavlink.status import AUTOPILOT, BASE_MODE, UNKNOWN_BATTERY, Battery, FlightMode
 from jsbsim_wake.physics.frames import quat_ned_from_body
-from jsbsim_wake.sim.telemetry import AC
+from jsbsim_wake.telemetry import AC
 from jsbsim_wake.units import DEG_PER_RAD
 
 COMPONENT_ID = mavlink2.MAV_COMP_ID_AUTOPILOT1

@@ -25,7 +25,7 @@ from jsbsim_wake.record.reader import Run
 from jsbsim_wake.scenario import Role, parse_scenario
 from jsbsim_wake.sim.live_params import LEADER_ALT, LEADER_HDG, LEADER_TAS, TRAILER_AXES
 from jsbsim_wake.sim.script import LeaderScript
-from jsbsim_wake.sim.telemetry import AC, Telemetry
+from jsbsim_wake.telemetry import AC, Telemetry
 
 #: A ground-station change as :meth:`LiveParameters.apply` words its event.
 _EVENT = re.compile(r"^(?P<aircraft>\S+): ground station set (?P<name>[A-Z_]+) \S+ -> (?P<value>\S+) ")

@@ -1,6 +1,6 @@
 """Replay a recorded run through the MAVLink streamer.
 
-:class:`RunReplay` rebuilds the :class:`~jsbsim_wake.sim.telemetry.Telemetry`
+:class:`RunReplay` rebuilds the :class:`~jsbsim_wake.telemetry.Telemetry`
 of a loaded :class:`~jsbsim_wake.record.reader.Run` (names, roles, origin from
 the run metadata) and refills its ``aircraft`` rows, step by recorded step,
 from the per-topic columns (state, wake, autopilot), so the live
@@ -40,7 +40,7 @@ from jsbsim_wake.record.topics import (
     AircraftTopic,
     field_name,
 )
-from jsbsim_wake.sim.telemetry import AC, Telemetry
+from jsbsim_wake.telemetry import AC, Telemetry
 
 #: Run-metadata key of the recorded MAVLink system ids: JSON object, aircraft name -> id.
 SYSIDS_METADATA_KEY = "mavlink_sysids"

@@ -1,6 +1,6 @@
 """Stream a co-simulation to MAVLink ground stations, and answer them.
 
-Every aircraft of a :class:`~jsbsim_wake.sim.telemetry.Telemetry` is a
+Every aircraft of a :class:`~jsbsim_wake.telemetry.Telemetry` is a
 vehicle of its own (sysid, compid 1, MAVLink 2):
 
 * HEARTBEAT, SYS_STATUS, EXTENDED_SYS_STATE and BATTERY_STATUS at 1 Hz of
@@ -55,7 +55,7 @@ from jsbsim_wake.mavlink.signing import SigningConfig, signing_timestamp_now
 from jsbsim_wake.mavlink.status import UNKNOWN_BATTERY, Battery, FuelSource, mode_of
 from jsbsim_wake.mavlink.transport import LinkOptions, Transport, open_transport
 from jsbsim_wake.record.metadata import LogLevel
-from jsbsim_wake.sim.telemetry import AC, Telemetry
+from jsbsim_wake.telemetry import AC, Telemetry
 
 #: HEARTBEAT / SYS_STATUS / EXTENDED_SYS_STATE period, s of wall time.
 STATUS_PERIOD_S = 1.0

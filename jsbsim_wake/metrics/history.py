@@ -1,7 +1,7 @@
 """A full-rate history of the telemetry columns the run metrics need.
 
 :class:`History` keeps, for every step and aircraft, a fixed set of
-:class:`~jsbsim_wake.sim.telemetry.AC` columns (plus any extra columns a
+:class:`~jsbsim_wake.telemetry.AC` columns (plus any extra columns a
 sweep asks for) in one preallocated array.  The per-step part is one compiled
 copy (:func:`copy_columns`), kept apart so that it can move into a compiled
 step loop as it is.  Everything else (norms, windows, the phase tables of
@@ -21,7 +21,7 @@ import numpy as np
 from numba import njit
 
 from jsbsim_wake.metrics.solo import Series
-from jsbsim_wake.sim.telemetry import AC
+from jsbsim_wake.telemetry import AC
 
 #: The columns every history holds.
 BASE_COLUMNS: tuple[AC, ...] = (

@@ -32,6 +32,7 @@ import math
 from collections.abc import Sequence
 from dataclasses import dataclass
 from enum import IntEnum
+from typing import NamedTuple
 
 import numpy as np
 from numba import njit
@@ -104,6 +105,48 @@ OUT_WIND = slice(OUT.WIND_BX_MPS, OUT.WIND_BZ_MPS + 1)
 OUT_GRADIENTS = slice(OUT.DWX_DY_PER_S, OUT.DWZ_DY_PER_S + 1)
 OUT_RATES = slice(OUT.P_RAD_S, OUT.R_RAD_S + 1)
 OUT_SIZE = len(OUT)
+
+
+class Lines(NamedTuple):
+    """A receiver's six half-lines and their weights (Fig. 7, Sec. V): what averages its field.
+
+    segments_b: (6, 2, 3) half-lines in its body axes, m
+    (:func:`~jsbsim_wake.physics.geometry.sample_segments_b`); w_alpha, w_beta:
+    (6, 3) weights (:func:`~jsbsim_wake.physics.averaging.weight_coefficients`);
+    lengths_m: (3,) gradient denominators
+    (:func:`~jsbsim_wake.physics.geometry.gradient_lengths_m`).
+    """
+
+    segments_b: np.ndarray
+    w_alpha: np.ndarray
+    w_beta: np.ndarray
+    lengths_m: np.ndarray
+
+
+class Model(NamedTuple):
+    """The coupling model as the kernels take it: rate terms (1 or 2) and the vortex model
+    (:func:`~jsbsim_wake.physics.vortex.core_parameters`: code, core coefficient k, viscosity)."""
+
+    rate_terms: int
+    model_code: int
+    core_coefficient: float
+    viscosity_m2_s: float
+
+
+class Generators(NamedTuple):
+    """``n`` generators in a receiver's frame (the VL frame of the evaluation).
+
+    position_m: (n, 3) c.m., m; R_b: (n, 3, 3) VL -> body; R_w: (n, 3, 3) VL -> wind
+    (Eqs. 17-18); airspeed_mps, gamma_m2_s: (n,); tips_b: (n, 2, 3) effective right
+    and left tips in each generator's body axes, m (Eq. 5).
+    """
+
+    position_m: np.ndarray
+    R_b: np.ndarray
+    R_w: np.ndarray
+    airspeed_mps: np.ndarray
+    gamma_m2_s: np.ndarray
+    tips_b: np.ndarray
 
 
 @dataclass(frozen=True)
@@ -192,13 +235,17 @@ def circulation_from_lift_coefficient(lift_coefficient: float, airspeed_mps: flo
     return 0.5 * lift_coefficient * airspeed_mps * mean_chord_m
 
 
+@njit(cache=True)
 def circulation_from_lift(lift_n: float, density_kg_m3: float, airspeed_mps: float,
                           effective_span_m: float) -> float:
-    """Gamma = L / (rho V b') (Kutta-Joukowski over the effective span), m^2/s.
+    """Gamma = L / (rho V b') (Kutta-Joukowski over the effective span, Eq. 29 with L for the
+    paper's C_L), m^2/s; 0 for an aircraft at rest (V <= 0 or rho <= 0).
 
     The circulation to use in flight, from the generator's actual lift.
     """
-    return lift_n / (density_kg_m3 * airspeed_mps * effective_span_m)
+    if airspeed_mps > 0.0 and density_kg_m3 > 0.0:
+        return lift_n / (density_kg_m3 * airspeed_mps * effective_span_m)
+    return 0.0
 
 
 @dataclass(frozen=True)
@@ -249,25 +296,26 @@ class ReceiverTables:
                    model.rate_terms, model.vortex.code, model.vortex.k_or_nan,
                    model.vortex.nu_or_nan)
 
+    @property
+    def lines(self) -> Lines:
+        return Lines(self.segments_b, self.w_alpha, self.w_beta, self.lengths_m)
+
+    @property
+    def model(self) -> Model:
+        return Model(self.rate_terms, self.model_code, self.core_coefficient, self.viscosity_m2_s)
+
     def evaluate(self, rx_state: np.ndarray, gen_state: np.ndarray, gen_tips_b: np.ndarray,
                  out: np.ndarray, out_diag: np.ndarray) -> None:
         """Run :func:`evaluate` with these tables."""
-        evaluate(rx_state, self.segments_b, self.w_alpha, self.w_beta, self.lengths_m,
-                 self.rate_terms, self.model_code, self.core_coefficient, self.viscosity_m2_s,
-                 gen_state, gen_tips_b, out, out_diag)
+        evaluate(rx_state, self.lines, self.model, gen_state, gen_tips_b, out, out_diag)
 
 
 @njit(cache=True)
-def evaluate(rx_state, segments_b, w_alpha, w_beta, lengths_m, rate_terms, model_code,
-             core_coefficient, viscosity_m2_s, gen_state, gen_tips_b, out, out_diag):
+def evaluate(rx_state, lines, model, gen_state, gen_tips_b, out, out_diag):
     """Effective wake on one receiver from ``n`` generators (compiled).
 
     rx_state:   (6,) receiver c.m. N, E, D in the VL frame (m) and phi, theta, psi (rad).
-    segments_b: (6, 2, 3) receiver half-lines in its body axes
-                (:func:`~jsbsim_wake.physics.geometry.sample_segments_b`).
-    w_alpha, w_beta: (6, 3) weights; lengths_m: (3,); rate_terms: 1 or 2.
-    model_code, core_coefficient, viscosity_m2_s: the vortex model
-                (:func:`~jsbsim_wake.physics.vortex.core_parameters`).
+    lines:      the receiver's :class:`Lines`; model: the :class:`Model`.
     gen_state:  (n, 10) generator rows, columns ``GEN_*`` (m, rad, m/s, m^2/s).
     gen_tips_b: (n, 2, 3) effective right and left tips in each generator's body axes, m.
     out:        (12,) receives wind_b, gradients, rates (see ``OUT_*``).
@@ -284,24 +332,24 @@ def evaluate(rx_state, segments_b, w_alpha, w_beta, lengths_m, rate_terms, model
         row = gen_state[g]
         R_b_from_vl[g] = R_b_from_ned(row[GEN.PHI_RAD], row[GEN.THETA_RAD], row[GEN.PSI_RAD])
         R_w_from_vl[g] = matmul3(R_w_from_b(row[GEN.ALPHA_RAD], row[GEN.BETA_RAD]), R_b_from_vl[g])
+    gens = Generators(gen_state[:, GEN.N_M:GEN.D_M + 1], R_b_from_vl, R_w_from_vl, gen_state[:, GEN.AIRSPEED_MPS],
+                      gen_state[:, GEN.GAMMA_M2_S], gen_tips_b)
     evaluate_frames(rx_state[RX.N_M:RX.D_M + 1],
                     R_b_from_ned(rx_state[RX.PHI_RAD], rx_state[RX.THETA_RAD], rx_state[RX.PSI_RAD]),
-                    segments_b, w_alpha, w_beta, lengths_m, rate_terms, model_code, core_coefficient,
-                    viscosity_m2_s, gen_state[:, GEN.N_M:GEN.D_M + 1], R_b_from_vl, R_w_from_vl,
-                    gen_state[:, GEN.AIRSPEED_MPS], gen_state[:, GEN.GAMMA_M2_S], gen_tips_b, out, out_diag)
+                    lines, model, gens, out, out_diag)
 
 
 @njit(cache=True)
-def evaluate_frames(rx_position_m, R_bi_from_vl, segments_b, w_alpha, w_beta, lengths_m, rate_terms,
-                    model_code, core_coefficient, viscosity_m2_s, gen_position_m, R_bk_from_vl, R_wk_from_vl,
-                    airspeed_mps, gamma_m2_s, gen_tips_b, out, out_diag):
+def evaluate_frames(rx_position_m, R_bi_from_vl, lines, model, gens, out, out_diag):
     """:func:`evaluate` with every pose given as a rotation matrix (compiled; the bridge's entry).
 
     rx_position_m: (3,) receiver c.m. in the VL frame, m; R_bi_from_vl (3, 3) its NED -> body.
-    gen_position_m: (n, 3) generator c.m. in the VL frame, m; R_bk_from_vl, R_wk_from_vl:
-                (n, 3, 3) each generator's VL -> body and VL -> wind rotations (Eqs. 17-18);
-                airspeed_mps, gamma_m2_s: (n,).  The other arguments as in :func:`evaluate`.
+    lines, model: as in :func:`evaluate`; gens: the :class:`Generators`.
+    out, out_diag: as in :func:`evaluate`.
     """
+    segments_b, w_alpha, w_beta, lengths_m = lines
+    rate_terms, model_code, core_coefficient, viscosity_m2_s = model
+    gen_position_m, R_bk_from_vl, R_wk_from_vl, airspeed_mps, gamma_m2_s, gen_tips_b = gens
     p0_vl = np.empty((6, 3))
     dir_vl = np.empty((6, 3))
     receiver_lines(rx_position_m, R_bi_from_vl, segments_b, p0_vl, dir_vl)

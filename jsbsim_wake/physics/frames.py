@@ -59,9 +59,16 @@ def R_w_from_b(alpha_rad: float, beta_rad: float) -> np.ndarray:
     Row 0 is the wind x axis in body axes,
     ``[cos(alpha) cos(beta), sin(beta), sin(alpha) cos(beta)]``.
     """
+    R = np.empty((3, 3))
+    R_w_from_b_into(alpha_rad, beta_rad, R)
+    return R
+
+
+@njit(cache=True)
+def R_w_from_b_into(alpha_rad: float, beta_rad: float, R: np.ndarray) -> None:
+    """:func:`R_w_from_b` into ``R`` (3, 3), without allocating."""
     ca, sa = math.cos(alpha_rad), math.sin(alpha_rad)
     cb, sb = math.cos(beta_rad), math.sin(beta_rad)
-    R = np.empty((3, 3))
     R[0, 0] = ca * cb
     R[0, 1] = sb
     R[0, 2] = sa * cb
@@ -71,7 +78,6 @@ def R_w_from_b(alpha_rad: float, beta_rad: float) -> np.ndarray:
     R[2, 0] = -sa
     R[2, 1] = 0.0
     R[2, 2] = ca
-    return R
 
 
 @njit(cache=True, inline="always")
@@ -125,9 +131,15 @@ def matvec3(A: np.ndarray, x: np.ndarray) -> np.ndarray:
 def matTvec3(A: np.ndarray, x: np.ndarray) -> np.ndarray:
     """A.T @ x for a (3, 3) matrix and a (3,) vector."""
     y = np.empty(3)
+    matTvec3_into(A, x, y)
+    return y
+
+
+@njit(cache=True, inline="always")
+def matTvec3_into(A: np.ndarray, x: np.ndarray, y: np.ndarray) -> None:
+    """y = A.T @ x for a (3, 3) matrix and (3,) vectors, into a given y (no allocation)."""
     for i in range(3):
         y[i] = A[0, i] * x[0] + A[1, i] * x[1] + A[2, i] * x[2]
-    return y
 
 
 @njit(cache=True)

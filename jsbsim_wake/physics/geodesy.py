@@ -7,6 +7,7 @@ rotated into a local NED frame; no flat-earth degree arithmetic.
 from __future__ import annotations
 
 import math
+from typing import NamedTuple
 
 import numpy as np
 from numba import njit
@@ -14,6 +15,14 @@ from numba import njit
 WGS84_A_M = 6378137.0
 WGS84_F = 1.0 / 298.257223563
 WGS84_E2 = WGS84_F * (2.0 - WGS84_F)
+
+
+class GeodeticPoint(NamedTuple):
+    """A point on or above the WGS-84 ellipsoid: geodetic latitude, longitude (rad), geodetic height (m)."""
+
+    lat_rad: float
+    lon_rad: float
+    alt_m: float
 
 
 @njit(cache=True)

@@ -22,7 +22,7 @@ import numpy as np
 
 from jsbsim_wake.record.metadata import RunMetadata
 from jsbsim_wake.record.recorder import Recorder
-from jsbsim_wake.sim.telemetry import AC, Telemetry
+from jsbsim_wake.telemetry import AC, Telemetry
 
 
 @dataclass(frozen=True)

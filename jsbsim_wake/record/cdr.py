@@ -38,7 +38,7 @@ from jsbsim_wake.record.topics import (
     SchemaName,
     field_name,
 )
-from jsbsim_wake.sim.telemetry import AC
+from jsbsim_wake.telemetry import AC
 
 #: CDR_LE encapsulation header (representation identifier 0x0001, options 0).
 ENCAPSULATION = b"\x00\x01\x00\x00"

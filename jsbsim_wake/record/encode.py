@@ -39,7 +39,7 @@ from jsbsim_wake.record.topics import (
     AircraftTopic,
     aircraft_topic,
 )
-from jsbsim_wake.sim.telemetry import AC
+from jsbsim_wake.telemetry import AC
 
 #: Span used to draw an aircraft whose span the metadata does not give, m.
 DEFAULT_SPAN_M = 10.0
@@ -164,7 +164,7 @@ class BlockEncoder:
 
         ``aircraft`` (rows, n, len(AC)), ``pairs`` (rows, n, n, len(PAIR)),
         ``filaments_ned_m`` (rows, n, 2, 2, 3): rows of
-        :class:`~jsbsim_wake.sim.telemetry.Telemetry` arrays.  ``row0`` is
+        :class:`~jsbsim_wake.telemetry.Telemetry` arrays.  ``row0`` is
         the index of the block's first row in the run: the visual topics go
         with the rows :meth:`RunLayout.visual_rows` selects.
         """

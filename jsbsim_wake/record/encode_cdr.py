@@ -18,7 +18,7 @@ import numpy as np
 
 from jsbsim_wake.record import cdr
 from jsbsim_wake.record.topics import AircraftTopic
-from jsbsim_wake.sim.telemetry import AC
+from jsbsim_wake.telemetry import AC
 
 _DATA_TOPICS = (AircraftTopic.STATE, AircraftTopic.WAKE, AircraftTopic.AUTOPILOT)
 

@@ -31,7 +31,7 @@ from jsbsim_wake.record.encode_cdr import DataEncoder
 from jsbsim_wake.record.frames import enu_from_ned, quat_enu_from_body
 from jsbsim_wake.record.topics import AIRCRAFT_SCENE_TOPIC, SCENE_TOPIC, TF_TOPIC, AircraftTopic, \
     aircraft_topic
-from jsbsim_wake.sim.telemetry import AC, PAIR
+from jsbsim_wake.telemetry import AC, PAIR
 
 _TOKEN = re.compile(r"(%s|%\.4f|%\.10f|%d|%%)")
 _DECIMALS = {"%.4f": 4, "%.10f": 10}

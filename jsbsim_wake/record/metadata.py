@@ -42,7 +42,7 @@ class RunMetadata:
 
     ``spans_m`` maps aircraft name to wing span (m), used to draw the aircraft.
     ``phase_names`` maps aircraft name to the names of its script phases, in
-    the order of :attr:`~jsbsim_wake.sim.telemetry.AC.PHASE` indices.
+    the order of :attr:`~jsbsim_wake.telemetry.AC.PHASE` indices.
     ``solo_reference`` maps aircraft name to values of the same aircraft flying
     alone at the same condition, keys ``"thrust_n"`` and/or ``"fuel_flow_kg_s"``;
     ``inspect`` reports the change against them.

@@ -46,7 +46,7 @@ from jsbsim_wake.record.metadata import LogLevel, RunMetadata
 from jsbsim_wake.record.process import WriterProcess, close_pipes, start_writer
 from jsbsim_wake.record.protocol import Frame, Reply
 from jsbsim_wake.record.topics import VISUAL_TOPICS_TEXT
-from jsbsim_wake.sim.telemetry import Telemetry
+from jsbsim_wake.telemetry import Telemetry
 
 __all__ = ["BackPressure", "FLUSH_INTERVAL_S", "DEFAULT_VISUAL_RATE_HZ", "QUEUE_BYTES", "Recorder", "WriterProcess"]
 

@@ -39,7 +39,7 @@ from __future__ import annotations
 
 from enum import Enum
 
-from jsbsim_wake.sim.telemetry import AC, PAIR
+from jsbsim_wake.telemetry import AC, PAIR
 
 WORLD_FRAME = "world"
 TF_TOPIC = "/tf"

@@ -44,7 +44,7 @@ from jsbsim_wake.record.topics import (
     STATUS_METADATA_NAME,
     SchemaName,
 )
-from jsbsim_wake.sim.telemetry import AC, PAIR
+from jsbsim_wake.telemetry import AC, PAIR
 
 #: Frames the writer may hold in memory before the parent has to wait.
 QUEUE_BLOCKS = 128

@@ -32,7 +32,7 @@ from jsbsim_wake.session import Session
 from jsbsim_wake.control.layout import CTL
 from jsbsim_wake.sim.observation import N_CTRL
 from jsbsim_wake.sim.loop import StepLoop
-from jsbsim_wake.sim.telemetry import AC
+from jsbsim_wake.telemetry import AC
 
 _REL_V = slice(OBS.REL_VX_MPS, OBS.REL_VZ_MPS + 1)
 
@@ -198,9 +198,9 @@ class Flight:
         loop = self.session.loop
         out = self._obs
         fill_observations(loop.sim.telemetry.aircraft, self.index, self.leaders, self._trim_v, out)
-        rate = loop.autopilots.relative_rate_mps
-        for j, (i, L) in enumerate(self._pairs):
-            out[j, _REL_V] = rate(i, L)
+        rows = loop.sim.telemetry.aircraft
+        for j, (i, _L) in enumerate(self._pairs):
+            out[j, _REL_V] = rows[i, AC.REL_X_RATE_MPS:AC.REL_Z_RATE_MPS + 1]
         return out
 
     # ------------------------------------------------------------------ state

@@ -13,7 +13,7 @@ from numba import njit
 
 from jsbsim_wake.rl.layout import OBS
 from jsbsim_wake.sim.observation import N_CTRL
-from jsbsim_wake.sim.telemetry import AC
+from jsbsim_wake.telemetry import AC
 
 _TWO_PI = 2.0 * math.pi
 

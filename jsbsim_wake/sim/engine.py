@@ -1,14 +1,17 @@
 """The lockstep co-simulation: one object owns every FDM and steps them together.
 
-A step, data flowing one way::
+A step, data flowing one way (:mod:`~jsbsim_wake.sim.step_kernel`)::
 
-    read raw states (cached nodes) -> bridge_step (wake on every receiver from
-    every generator ahead, telemetry) -> write gusts and wake rates ->
-    run every FDM once
+    sense   read every state (cached nodes) -> SI telemetry and frames ->
+            couple (the wake on every receiver from every generator ahead:
+            straight filaments or the flown path) -> shared turbulence ->
+            script and built-in autopilots -> the flat writes
+    act     write the controls, the gusts and the wake rates -> run every FDM once
 
-In path mode (``wake_mode=WakeMode.PATH``) the bridge is
-:class:`~jsbsim_wake.sim.path_bridge.PathBridge` instead: the wakes follow the
-flown paths (:mod:`jsbsim_wake.physics.path_wake`); straight mode is untouched.
+:meth:`CoSimulation.sense` and :meth:`CoSimulation.act` are the only code that
+reads, writes and runs the FDMs: ``run``, :class:`~jsbsim_wake.session.Session`,
+the environments, the sweeps, the solo reference and every benchmark step
+through them (the step loop, :mod:`~jsbsim_wake.sim.loop`, drives them).
 
 The effective wind goes into the additive ``atmosphere/gust-*-fps`` channel
 so that a scenario's ambient wind stays in ``wind-*-fps`` (README, Conventions),
@@ -24,6 +27,7 @@ from pathlib import Path
 
 import numpy as np
 
+from jsbsim_wake.control.pack import Pilot
 from jsbsim_wake.errors import InputError, RunFault
 from jsbsim_wake.jsbsim_io.loader import LoadedModel, load_model
 from jsbsim_wake.jsbsim_io.placement import set_ic_geodetic_height  # i11
@@ -32,14 +36,17 @@ from jsbsim_wake.jsbsim_io.quiet import captured_fds
 from jsbsim_wake.jsbsim_io.wind import (check_trimmed_in_wind, level_velocities_ned, set_ic_level_in_wind,
                                         wind_after_trim, wind_for_trim)
 from jsbsim_wake.physics.coupling import CouplingModel, ReceiverTables
-from jsbsim_wake.physics.geodesy import R_ned_from_ecef, ecef_from_geodetic, geodetic_from_ecef
+from jsbsim_wake.physics.geodesy import GeodeticPoint, R_ned_from_ecef, ecef_from_geodetic, geodetic_from_ecef
 from jsbsim_wake.physics.geometry import effective_tips_b
-from jsbsim_wake.physics.path_wake import PathWakeConfig
-from jsbsim_wake.scenario import WakeMode
-from jsbsim_wake.sim.bridge import N_RAW, bridge_step
-from jsbsim_wake.sim.io_layout import IoLayout, raw_from_reads
-from jsbsim_wake.sim.telemetry import Telemetry
+from jsbsim_wake.physics.path_wake import PathWakeConfig, WakeHistory
+from jsbsim_wake.sim.couple import new_path_wake
+from jsbsim_wake.sim.io_layout import IoLayout, unpack_wake
+from jsbsim_wake.sim.script import ScriptArrays
+from jsbsim_wake.sim.step_kernel import STAGE, sense
+from jsbsim_wake.sim.structures import SWITCH, Receivers, Run, Step, StepParts, Tel, new_frames, new_wake_out
+from jsbsim_wake.sim.turbulence_stage import TurbulenceStage, no_turbulence
 from jsbsim_wake.sim.vehicle import Vehicle, geometry_from_metrics
+from jsbsim_wake.telemetry import Telemetry
 from jsbsim_wake.units import FT_PER_M
 
 DEFAULT_DT_S = 1.0 / 120.0
@@ -67,25 +74,31 @@ class AircraftSetup:
 
 
 class CoSimulation:
-    """N >= 2 JSBSim FDMs in one process sharing one time step."""
+    """N >= 2 JSBSim FDMs in one process sharing one time step (see the module docstring).
 
-    def __init__(self, setups: Sequence[AircraftSetup], model: CouplingModel, *,
-                 origin_lat_rad: float, origin_lon_rad: float, origin_alt_m: float,
-                 dt_s: float = DEFAULT_DT_S, wake: bool = True, verbose: bool = False,
+    setups: the aircraft; model: the coupling model (Secs. IV-V); origin: the run's VL
+    origin; dt_s: the step, s; wake: whether the wake couples; path: the path wake's
+    options (None: the paper's straight filaments); filament_length_m: drawn length of
+    each filament in the telemetry (default six spans); aircraft_dir: a folder of the
+    user's JSBSim models; verbose: JSBSim's own output; load: how a model is loaded
+    (an :class:`~jsbsim_wake.jsbsim_io.pool.FdmPool`'s ``acquire``).
+    """
+
+    def __init__(self, setups: Sequence[AircraftSetup], model: CouplingModel, origin: GeodeticPoint, *,
+                 dt_s: float = DEFAULT_DT_S, wake: bool = True, path: PathWakeConfig | None = None,
                  filament_length_m: float | None = None, aircraft_dir: Path | str | None = None,
-                 wake_mode: WakeMode = WakeMode.STRAIGHT,
-                 path_config: PathWakeConfig | None = None,
-                 load: Callable[..., LoadedModel] = load_model) -> None:
+                 verbose: bool = False, load: Callable[..., LoadedModel] = load_model) -> None:
         if len(setups) < 2:
             raise InputError("aircraft: a co-simulation needs at least two aircraft")
         names = [s.name for s in setups]
         if len(set(names)) != len(names):
             raise InputError(f"aircraft: names must be unique, got {names}")
         self.dt_s = dt_s
-        self.wake = wake
+        self._dt_s = float(dt_s)
         self.model = model
-        self.origin_ecef_m = ecef_from_geodetic(origin_lat_rad, origin_lon_rad, origin_alt_m)
-        self.R_ned0_from_ecef = R_ned_from_ecef(origin_lat_rad, origin_lon_rad)
+        self.origin = GeodeticPoint(*origin)
+        self.origin_ecef_m = ecef_from_geodetic(*self.origin)
+        self.R_ned0_from_ecef = R_ned_from_ecef(self.origin.lat_rad, self.origin.lon_rad)
         self.vehicles: list[Vehicle] = []
         for s in setups:
             self.vehicles.append(Vehicle(s.name, load(s.model, user_dir=aircraft_dir, dt_s=dt_s,
@@ -94,38 +107,53 @@ class CoSimulation:
         self._verbose = verbose
         n = len(setups)
         span_m = max(P.SPAN_FT.to_si(v.fdm[P.SPAN_FT.name]) for v in self.vehicles)
-        self._k = model.vortex.k_or_nan
-        self._nu = model.vortex.nu_or_nan
-        self._code = model.vortex.code
-        self.raw = np.zeros((n, N_RAW))
         self.io = IoLayout(self.vehicles)
+        self._getters = self.io.getters
+        self._reads = self.io.arrays.reads
+        self._setters = self.io.setters
+        self._writes = self.io.arrays.writes
         self._runs = [v.fdm.run for v in self.vehicles]
-        self._wake_setters = [v.wake_setters for v in self.vehicles]
-        self.gust_ned_fps = np.zeros((n, 3))
-        self.rates_eff = np.zeros((n, 3))
+        self._wake_values = np.zeros(len(self.io.wake_setters))
         index = {s.name: i for i, s in enumerate(setups)}
         self.telemetry = Telemetry(
             names=tuple(names), roles=tuple(s.role for s in setups),
-            leader_index=tuple(index.get(s.leader, -1) if s.leader else -1 for s in setups),
-            origin_lat_rad=origin_lat_rad, origin_lon_rad=origin_lon_rad, origin_alt_m=origin_alt_m,
+            leader_index=[index.get(s.leader, -1) if s.leader else -1 for s in setups],
+            origin_lat_rad=self.origin.lat_rad, origin_lon_rad=self.origin.lon_rad, origin_alt_m=self.origin.alt_m,
             filament_length_m=filament_length_m or 6.0 * span_m)
-        self._leader_index = np.array(self.telemetry.leader_index, dtype=np.int64)
-        self.steps = 0
+        tel = self.telemetry
+        self._tel = Tel(tel.aircraft, tel.pairs, tel.filaments_ned_m)
+        #: every aircraft's position and rotations at the sensed step (the read stage's)
+        self.frames = new_frames(n)
+        #: the wake inputs written to JSBSim at the next act (gusts, local NED, ft/s; p, q, r_eff, rad/s)
+        self.wake_out = new_wake_out(n)
+        self._switches = np.zeros(len(SWITCH), dtype=np.int64)
+        self._run = Run(self.origin_ecef_m, self.R_ned0_from_ecef, tel.leader_index, np.ones(n),
+                        np.zeros((n, 2, 3)), np.array([tel.filament_length_m]), self._switches)
         self._wind_ned_mps = np.zeros(3)
-        self._path = None
-        self.set_wake_mode(wake_mode, path_config)
-
-    def set_wake_mode(self, mode: WakeMode, path_config: PathWakeConfig | None = None) -> None:
-        """Straight (the paper's filaments) or path mode (wakes along the flown paths).
-
-        Path mode starts a fresh history at the next :meth:`couple` (seeded as a
-        straight, steady past, so call it after :meth:`initialise`'s trim).
-        """
-        self.wake_mode = WakeMode(mode)
-        self.path_config = path_config or PathWakeConfig()
-        self._path = None
+        self.wake = wake
+        self.path_config: PathWakeConfig | None = None
+        #: the path wake's histories (path mode, after :meth:`initialise`)
+        self.history: WakeHistory | None = None
+        self._receivers: Receivers | None = None
+        self._script: ScriptArrays | None = None
+        self._pilot: Pilot | None = None
+        self._turbulence: TurbulenceStage | None = None
+        self._step: Step | None = None
+        self._entry = None
+        self.set_path(path)
 
     # ----------------------------------------------------------------- set-up
+    def set_path(self, config: PathWakeConfig | None) -> None:
+        """Straight filaments (None: the paper's) or the path wake with ``config``.
+
+        Path mode starts a fresh history at the next coupled :meth:`sense` (seeded as a
+        straight, steady past, so call it after :meth:`initialise`'s trim).
+        """
+        self.path_config = config
+        self._switches[SWITCH.PATH] = int(config is not None)
+        if self._receivers is not None:
+            self._new_path()
+
     def initialise(self, wind_ned_mps: Sequence[float] = (0.0, 0.0, 0.0)) -> None:
         """Place every aircraft, start its engines and trim it straight and level in the wind.
 
@@ -135,12 +163,12 @@ class CoSimulation:
         sideslip (ground velocity = air velocity + W), and W stays in
         ``atmosphere/wind-*-fps`` for the whole run: the way is in
         :mod:`jsbsim_wake.jsbsim_io.wind`, and the trimmed state is checked.
+        Ends with the states read (:meth:`sense` with no stage).
         """
-        self._wind_ned_mps[:] = wind_ned_mps     # in place: path mode's cached call holds this array
+        self._wind_ned_mps[:] = wind_ned_mps     # in place: the path wake holds this array
         wind = self._wind_ned_mps.tolist()
         for s in self.setups:                    # InputError (a vertical wind too strong) before any trim
             level_velocities_ned(s.airspeed_mps, s.heading_rad, wind)
-        self._path = None      # path mode: a fresh history from the trimmed state
         for v, s in zip(self.vehicles, self.setups):
             ecef = self.origin_ecef_m + self.R_ned0_from_ecef.T @ np.asarray(s.position_ned_m, float)
             lat, lon, h = geodetic_from_ecef(ecef)
@@ -175,20 +203,66 @@ class CoSimulation:
             wind_after_trim(fdm, wind)
             check_trimmed_in_wind(fdm, v.name, s.airspeed_mps, wind)
         self._build_tables()
-        self.read_states()
+        self.sense(0.0, 0)
 
     def _build_tables(self) -> None:
         """Coupling geometry (it needs the c.g., known after run_ic) and the kernels' tables."""
         for v, s in zip(self.vehicles, self.setups):
             v.geometry = geometry_from_metrics(v.fdm, **s.geometry)
         tables = [ReceiverTables.build(v.geometry, self.model) for v in self.vehicles]
-        self._segments = np.stack([t.segments_b for t in tables])
-        self._w_alpha = np.stack([t.w_alpha for t in tables])
-        self._w_beta = np.stack([t.w_beta for t in tables])
-        self._lengths = np.stack([t.lengths_m for t in tables])
-        self._tips = np.stack([effective_tips_b(v.geometry) for v in self.vehicles])
-        self._span_eff = np.array([v.geometry.effective_span_m for v in self.vehicles])
-        self._bridge_args = None
+        self._receivers = Receivers(np.stack([t.segments_b for t in tables]), np.stack([t.w_alpha for t in tables]),
+                                    np.stack([t.w_beta for t in tables]), np.stack([t.lengths_m for t in tables]),
+                                    tables[0].model)
+        self._run.tips_b[:] = np.stack([effective_tips_b(v.geometry) for v in self.vehicles])
+        self._run.span_eff_m[:] = [v.geometry.effective_span_m for v in self.vehicles]
+        self._new_path()
+
+    def _new_path(self) -> None:
+        """A fresh path wake (empty in straight mode): seeded at the next coupled step."""
+        self._path, self.history = new_path_wake(self.path_config, len(self.vehicles), self.dt_s,
+                                                 self._run.span_eff_m, self._wind_ned_mps)
+        self._step = self._entry = None
+
+    def attach(self, *, script: ScriptArrays | None = None, pilot: Pilot | None = None,
+               turbulence: TurbulenceStage | None = None) -> None:
+        """Give the step its script and autopilots (the control stage) and the shared field (turbulence).
+
+        Each argument given replaces the one held; until a script and a pilot are attached
+        the control stage must stay off.  ``pilot.R_ned_from_ecef`` should be
+        :attr:`frames`' (the rotation the read stage computes).
+        """
+        if script is not None:
+            self._script = script
+        if pilot is not None:
+            self._pilot = pilot
+        if turbulence is not None:
+            self._turbulence = turbulence
+            self._switches[SWITCH.TURBULENCE] = 1
+        self._step = self._entry = None
+
+    def _build_step(self) -> Step:
+        if self._receivers is None:
+            raise RuntimeError("CoSimulation: initialise() first")
+        n = len(self.vehicles)
+        script, pilot = self._script, self._pilot
+        if script is None or pilot is None:
+            from jsbsim_wake.sim.script import empty_script_arrays
+            from jsbsim_wake.control.pack import empty_pilot
+            script = script or empty_script_arrays(n)
+            pilot = pilot or empty_pilot(n)
+        turbulence = self._turbulence if self._turbulence is not None else no_turbulence(n)
+        self._parts = StepParts(self.io.arrays, self._tel, self.frames, self._run, self.wake_out, self._receivers,
+                                self._path, turbulence, script, pilot)
+        self._step = Step(*self._parts)
+        self._entry = None
+        return self._step
+
+    @property
+    def parts(self) -> StepParts:
+        """The step's structures (the arrays the compiled step works on, not copies)."""
+        if self._step is None:
+            self._build_step()
+        return self._parts
 
     def set_turbulence(self, type_code: int, severity: int, wind_20ft_mps: float,
                        seed: int | None) -> None:
@@ -206,54 +280,75 @@ class CoSimulation:
         """The ambient wind every aircraft flies in (set by :meth:`initialise`), NED, m/s, (3,); a copy."""
         return self._wind_ned_mps.copy()
 
-    # ------------------------------------------------------------------ a step
-    def read_states(self) -> None:
-        """Every aircraft's raw state (JSBSim units) into :attr:`raw`."""
-        io = self.io
-        io.reads[:] = [g() for g in io.getters]
-        raw_from_reads(io.reads, io.read_map, self.raw)
-
-    def couple(self) -> None:
-        """Bridge: wake on every receiver (and the telemetry), from the raw states."""
-        if self.wake_mode is WakeMode.PATH:
-            if self._path is None:
-                from jsbsim_wake.sim.path_bridge import PathBridge
-                self._path = PathBridge(self.path_config, len(self.vehicles), self.dt_s,
-                                        self._span_eff, self._wind_ned_mps)
-            self._path.couple(self)
-            return
-        if self._bridge_args is None:
-            tel = self.telemetry
-            # every argument is a persistent array or a constant: build the call once
-            self._bridge_args = (
-                self.raw, self.origin_ecef_m, self.R_ned0_from_ecef, self._tips, self._span_eff,
-                self._segments, self._w_alpha, self._w_beta, self._lengths,
-                self.model.rate_terms, self._code, self._k, self._nu, self._wake,
-                tel.filament_length_m, self._leader_index, self.gust_ned_fps, self.rates_eff,
-                tel.aircraft, tel.pairs, tel.filaments_ned_m)
-        bridge_step(*self._bridge_args)
-
     @property
     def wake(self) -> bool:
         """Whether the wake coupling is on (off: a solo-equivalent run)."""
-        return self._wake
+        return bool(self._switches[SWITCH.WAKE])
 
     @wake.setter
     def wake(self, on: bool) -> None:
-        self._wake = bool(on)
-        self._bridge_args = None
+        self._switches[SWITCH.WAKE] = int(bool(on))
 
-    def write_wake(self) -> None:
-        """Write every aircraft's effective wind (gust channel) and rates (wake-rate inputs)."""
-        # one flat list of values for one flat list of setters: no numpy scalar indexing
-        values = self.gust_ned_fps.tolist()
-        rates = self.rates_eff.tolist()
-        for setters, g, r in zip(self._wake_setters, values, rates):
-            setters[0](g[0]); setters[1](g[1]); setters[2](g[2])
-            setters[3](r[0]); setters[4](r[1]); setters[5](r[2])
+    @property
+    def path_evaluations(self) -> int:
+        """Field evaluations of the path wake at the last coupled step (0 in straight mode)."""
+        return int(self._path.evaluations[0])
 
-    def step_bare(self) -> None:
-        """The FDMs alone, nothing else (the benchmark's reference; a run steps through
-        :class:`~jsbsim_wake.sim.loop.StepLoop`)."""
-        for run in self._runs:
-            run()
+    # ------------------------------------------------------------------ a step
+    def sense(self, t_s: float, stages: int = STAGE.ALL) -> int:
+        """Read every state and run the compiled step's ``stages`` (:class:`~jsbsim_wake.sim.step_kernel.STAGE`).
+
+        Returns the :class:`~jsbsim_wake.sim.step_kernel.SENSE` flags.
+        """
+        self._reads[:] = [g() for g in self._getters]
+        entry = self._entry
+        if entry is None:
+            step = self._step or self._build_step()
+            args = (step, float(t_s), float(self.dt_s), int(stages))
+            flags = sense(*args)
+            # later calls skip the dispatcher's type checks: the argument types never change
+            self._entry = sense.overloads[tuple(sense.typeof_pyval(a) for a in args)].entry_point
+            return flags
+        return entry(self._step, t_s, self._dt_s, int(stages))
+
+    def act(self, t_s: float, *, controls: bool = True) -> None:
+        """Write the sensed step's controls (unless ``controls`` is False: the FDMs keep theirs),
+        gusts and wake rates, then run every FDM once.
+
+        Raises :class:`~jsbsim_wake.errors.RunFault` naming an aircraft whose FDM stops.
+        """
+        if controls:
+            for setter, value in zip(self._setters, self._writes.tolist()):
+                setter(value)
+        else:
+            self._write_wake()
+        self.run_fdms(t_s)
+
+    def _write_wake(self) -> None:
+        unpack_wake(self.io.arrays, self._wake_values)
+        for setter, value in zip(self.io.wake_setters, self._wake_values.tolist()):
+            setter(value)
+
+    def run_fdms(self, t_s: float) -> None:
+        """Run every FDM once, nothing else (the benchmarks' floor; :meth:`act` ends with it)."""
+        for k, run in enumerate(self._runs):
+            if not run():
+                raise RunFault(f"JSBSim stopped aircraft {self.vehicles[k].name!r}", t_s)
+
+    def probe_solo(self) -> None:
+        """One step of every FDM with every wake input zero, its clock set back; then couple.
+
+        The solo reference (:mod:`~jsbsim_wake.sim.solo`): the FDMs' own state moves on by
+        one step (the trim's stale fuel flow settles), the run's t = 0 stays, and the
+        telemetry holds that state with the wake computed (the path wake seeded).
+        """
+        self.wake_out.gust_ned_fps[:] = 0.0
+        self.wake_out.rates_eff[:] = 0.0
+        self.sense(0.0, 0)         # reads again and packs the zero wake
+        self._write_wake()
+        for v in self.vehicles:
+            t0 = v.fdm.get_sim_time()
+            if not v.run():
+                raise RunFault(f"JSBSim stopped aircraft {v.name!r} in its first solo step", 0.0)
+            v.fdm.set_sim_time(t0)
+        self.sense(0.0, STAGE.COUPLE)

@@ -37,7 +37,7 @@ import numpy as np
 from jsbsim_wake.mavlink.params import ParamChange, ParamSpec
 from jsbsim_wake.scenario import Role, Scenario
 from jsbsim_wake.sim.script import ScriptTables, TrailerScript
-from jsbsim_wake.sim.telemetry import AC, Telemetry
+from jsbsim_wake.telemetry import AC, Telemetry
 
 TRAILER_AXES = ("SK_X_M", "SK_Y_M", "SK_Z_M")
 LEADER_TAS, LEADER_ALT, LEADER_HDG = "AP_TAS_MPS", "AP_ALT_M", "AP_HDG_DEG"

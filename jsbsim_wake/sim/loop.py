@@ -52,6 +52,7 @@ from jsbsim_wake.scenario import Role, Scenario, Turbulence, WakeMode
 from jsbsim_wake.sim.autopilots import BuiltinAutopilots
 from jsbsim_wake.outputs import check_file
 from jsbsim_wake.sim.controllers import ControllerContext, build_controller, controller_label, load_factory
+from jsbsim_wake.physics.geodesy import GeodeticPoint
 from jsbsim_wake.sim.engine import AircraftSetup, CoSimulation
 from jsbsim_wake.sim.fuel import FuelGauge
 from jsbsim_wake.sim.io_layout import pack_controls
@@ -62,8 +63,9 @@ from jsbsim_wake.sim.run_summary import RunOptions, model_text
 from jsbsim_wake.sim.solo import measure_solo_reference
 from jsbsim_wake.sim.summary import RunSummary, summarise
 from jsbsim_wake.sim.script import ScriptTables, TrailerScript
-from jsbsim_wake.sim.step_kernel import SENSE, control_step, sense_straight, sense_straight_turbulent
-from jsbsim_wake.sim.telemetry import AC
+from jsbsim_wake.sim.step_kernel import SENSE
+from jsbsim_wake.sim.turbulence_stage import turbulence_metadata, turbulence_stage
+from jsbsim_wake.telemetry import AC
 
 #: Checks other than NaN (limits, the progress callback) run at this fraction of the steps.
 CHECK_EVERY_STEPS = 12
@@ -156,14 +158,15 @@ class StepLoop:
         #: full-rate copies of the columns the summary and the metrics need (one entry per step)
         self.history = History(n, self.n_steps, options.history_columns)
         self._not_finite = False
-        self.turbulence = None      # the shared field's TurbulenceBridge, built by start() (issue 14)
+        self.turbulence = None      # the shared field (SharedTurbulence), built by start() (issue 14)
         self._controllers: dict[int, Callable] = {}
         #: steps each aircraft was flown by its scenario controller / by the caller's overrides (Session.step)
         self.controller_steps = [0] * n
         self.caller_steps = [0] * n
         #: the traceback of the exception that stopped the run, if one did (a controller's, a crash's)
         self.traceback: str | None = None
-        self._observe = None
+        #: wall time spent in the sensed half of the steps since start (with ``RunOptions.profile``), s
+        self.sense_seconds = 0.0
         self._wall0 = time.perf_counter()
 
     # --------------------------------------------------------------- set-up
@@ -177,11 +180,11 @@ class StepLoop:
         setups = [AircraftSetup(a.name, a.model, (0.0, 0.0, 0.0), lead.airspeed_mps, heading,
                                 role=a.role.value, leader=a.leader, geometry=a.geometry)
                   for a in sc.aircraft]
-        self.sim = CoSimulation(setups, sc.coupling, origin_lat_rad=sc.origin_lat_rad,
-                                origin_lon_rad=sc.origin_lon_rad, origin_alt_m=sc.origin_alt_m,
-                                dt_s=sc.dt_s, wake=self.options.wake, verbose=self.options.verbose,
-                                wake_mode=sc.wake, path_config=sc.wake_path,
-                                aircraft_dir=sc.aircraft_dir,
+        self.sim = CoSimulation(setups, sc.coupling,
+                                GeodeticPoint(sc.origin_lat_rad, sc.origin_lon_rad, sc.origin_alt_m),
+                                dt_s=sc.dt_s, wake=self.options.wake,
+                                path=sc.wake_path if sc.wake is WakeMode.PATH else None,
+                                aircraft_dir=sc.aircraft_dir, verbose=self.options.verbose,
                                 load=load_model if pool is None else pool.acquire)
         # metres per span of each aircraft: the override, else the model's metrics
         spans = {a.name: a.geometry.get("span_m", P.SPAN_FT.to_si(v.fdm[P.SPAN_FT.name]))
@@ -256,7 +259,7 @@ class StepLoop:
                        "user_controllers": json.dumps({a.name: a.controller for a in sc.aircraft
                                                        if a.controller is not None}),
                        **sysids_metadata(tel.names, self.sysids),
-                       **(self.turbulence.metadata() if self.turbulence is not None
+                       **(turbulence_metadata(self.turbulence) if self.turbulence is not None
                           else {"turbulence_field": sc.atmosphere.turbulence_field.value})})
             self._recorder = Recorder.open(opts.out_path, telemetry=tel, metadata=meta, dt_s=sc.dt_s,
                                            record_rate_hz=opts.record_rate_hz,
@@ -324,9 +327,10 @@ class StepLoop:
             sim.set_turbulence(sc.atmosphere.jsbsim_turbulence.jsbsim_code, sc.atmosphere.turbulence_severity,
                                sc.atmosphere.turbulence_wind_20ft_mps, sc.atmosphere.seed)
         self.autopilots = BuiltinAutopilots(sc, self.gains, self.trims, self.script_tables,
-                                            sim.telemetry, sim._leader_index)
+                                            sim.telemetry, sim.frames.R_ned_from_ecef)
         self.builtin_controls = self.autopilots.controls
-        self._build_kernel_args()
+        sim.attach(script=self.autopilots.script, pilot=self.autopilots.pilot,
+                   turbulence=None if self.turbulence is None else turbulence_stage(self.turbulence))
         self._pacer = None
         if self.options.speed is not None:
             from jsbsim_wake.mavlink import Pacer
@@ -386,8 +390,17 @@ class StepLoop:
         self._act(overrides)
         if self.steps >= self.n_steps:
             self._stop("completed", True)
+        elif self.options.profile:
+            t0 = time.perf_counter()
+            self._sense()
+            self.sense_seconds += time.perf_counter() - t0
         else:
             self._sense()
+
+    def flush(self) -> None:
+        """Wait until the recorder's writer has put every step so far in the file (no-op unrecorded)."""
+        if self._recorder is not None:
+            self._recorder.sync()
 
     def _guarded(self, fn, *args) -> bool:
         """``fn(*args)``; a fault stops the run cleanly with its reason (Ctrl-C stops it and is re-raised)."""
@@ -413,49 +426,16 @@ class StepLoop:
         if config is None:
             return None
         from jsbsim_wake.physics.turbulence.shared import SharedTurbulence
-        from jsbsim_wake.sim.turbulence_bridge import TurbulenceBridge
         lead = sc.aircraft[self.lead_index]
         altitude_m = lead.altitude_m if lead.altitude_m is not None else sc.origin_alt_m
         # advected with the very wind the aircraft hold in JSBSim (CoSimulation.initialise)
-        shared = SharedTurbulence.build(config, altitude_m, sim.wind_ned_mps,
-                                        [v.geometry.span_m for v in sim.vehicles],
-                                        [self.trims[v.name].airspeed_mps for v in sim.vehicles], sc.dt_s)
-        return TurbulenceBridge(shared, sim.R_ned0_from_ecef)
-
-    def _build_kernel_args(self) -> None:
-        sim, tel, io = self.sim, self.sim.telemetry, self.sim.io
-        ctl = self.autopilots.control_args()
-        tail = (*ctl, io.write_map, io.writes)
-        turb = self.turbulence
-        # the shared field has a kernel of its own: without it the step is today's, bit for bit
-        self._sense_kernel = sense_straight if turb is None else sense_straight_turbulent
-        self._getters = io.getters
-        self._reads = io.reads
-        self._fdm_runs = [v.fdm.run for v in sim.vehicles]
-        if sim.wake_mode is WakeMode.STRAIGHT:
-            self._sense_head = (
-                io.reads, io.read_map, sim.raw, sim.origin_ecef_m, sim.R_ned0_from_ecef, sim._tips,
-                sim._span_eff, sim._segments, sim._w_alpha, sim._w_beta, sim._lengths, sim.model.rate_terms,
-                sim._code, sim._k, sim._nu, sim.wake, tel.filament_length_m, sim.gust_ned_fps,
-                sim.rates_eff, tel.aircraft, tel.pairs, tel.filaments_ned_m)
-            self._sense_tail = tail if turb is None else (*tail, *turb.args)
-        else:
-            self._sense_head = None
-            self._control_tail = (*tail, sim.gust_ned_fps, sim.rates_eff)
+        return SharedTurbulence.build(config, altitude_m, sim.wind_ned_mps,
+                                      [v.geometry.span_m for v in sim.vehicles],
+                                      [self.trims[v.name].airspeed_mps for v in sim.vehicles], sc.dt_s)
 
     def _sense(self) -> None:
         t = self.steps * self.scenario.dt_s
-        dt = self.scenario.dt_s
-        if self._sense_head is not None:
-            self._reads[:] = [g() for g in self._getters]
-            flags = self._sense_kernel(*self._sense_head, t, dt, *self._sense_tail)
-        else:
-            sim = self.sim
-            sim.read_states()
-            sim.couple()
-            if self.turbulence is not None:
-                self.turbulence.step(t, sim.telemetry.aircraft, sim.gust_ned_fps, sim.rates_eff)
-            flags = control_step(t, dt, sim.telemetry.aircraft, *self._control_tail)
+        flags = self.sim.sense(t)
         if flags:
             self._not_finite = bool(flags & SENSE.NOT_FINITE)
             if flags & SENSE.PHASE_CHANGED:
@@ -507,7 +487,7 @@ class StepLoop:
                 for i, row in overrides.items():
                     controls[i] = row
                     self.caller_steps[i] += 1
-            pack_controls(controls, sim.io.write_map, sim.io.writes)
+            pack_controls(controls, sim.io.arrays)
             if self._stream is not None:         # ground stations see them as OFFBOARD
                 self._stream.flown_by_user(flown)
         if self._recorder is not None:
@@ -525,11 +505,7 @@ class StepLoop:
             self._check_limits(t)
             if self._progress is not None:
                 self._progress(t, self.duration_s)
-        for setter, value in zip(sim.io.setters, sim.io.writes.tolist()):
-            setter(value)
-        for k, run in enumerate(self._fdm_runs):
-            if not run():
-                raise RunFault(f"JSBSim stopped aircraft {sim.vehicles[k].name!r}", t)
+        sim.act(t)
         self.steps += 1
         if self._pacer is not None:
             self._pacer.pace(t + self.scenario.dt_s)
@@ -545,7 +521,7 @@ class StepLoop:
         tel = self.sim.telemetry
         rows = tel.aircraft
         L = tel.leader_index[i]
-        rel_rate = None if L < 0 else self.autopilots.relative_rate_mps(i, L)
+        rel_rate = None if L < 0 else rows[i, AC.REL_X_RATE_MPS:AC.REL_Z_RATE_MPS + 1].copy()
         return Observation(tel.names[i], rows[i].copy(), self.builtin_controls[i].copy(), rel_rate)
 
     def _check_limits(self, t: float) -> None:

@@ -1,7 +1,7 @@
 """What a controller sees of one aircraft at one step: :class:`Observation`.
 
 An observation is a snapshot: it holds its own copy of the aircraft's
-telemetry row (:class:`~jsbsim_wake.sim.telemetry.AC`), so it stays valid
+telemetry row (:class:`~jsbsim_wake.telemetry.AC`), so it stays valid
 after later steps.  Fields are computed on access, so an observation that is
 only partly read costs only what is read.  Everything is SI, with the unit in
 the field's name; vectors are numpy arrays of shape (3,).
@@ -23,7 +23,7 @@ import numpy as np
 
 from jsbsim_wake.control.layout import CTL
 from jsbsim_wake.control.signals import Controls
-from jsbsim_wake.sim.telemetry import AC
+from jsbsim_wake.telemetry import AC
 
 _NAN3 = np.full(3, np.nan)
 _NAN3.flags.writeable = False
@@ -40,7 +40,7 @@ class Observation:
     def __init__(self, name: str, row: np.ndarray, builtin_controls: np.ndarray,
                  rel_rate_mps: np.ndarray | None) -> None:
         self.name = name
-        #: the aircraft's telemetry row, columns :class:`~jsbsim_wake.sim.telemetry.AC` (a copy)
+        #: the aircraft's telemetry row, columns :class:`~jsbsim_wake.telemetry.AC` (a copy)
         self.row = row
         self._builtin = builtin_controls
         self._rel_rate = rel_rate_mps

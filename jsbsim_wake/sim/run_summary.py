@@ -12,7 +12,7 @@ from pathlib import Path
 
 from jsbsim_wake.record.process import WriterFactory
 from jsbsim_wake.scenario import Scenario
-from jsbsim_wake.sim.telemetry import AC
+from jsbsim_wake.telemetry import AC
 
 
 @dataclass(frozen=True)
@@ -35,6 +35,8 @@ class RunOptions:
     #: which need the trim, included), before the kernels compile (the command line's first-run notice:
     #: bad input is then still one line)
     before_build: Callable[[], None] | None = None
+    #: time the loop's sensed half (StepLoop.sense_seconds): for benchmarks; off, it costs nothing
+    profile: bool = False
 
 
 def model_text(sc: Scenario, opts: RunOptions) -> str:

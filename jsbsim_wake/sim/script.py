@@ -31,12 +31,15 @@ their script's; trailers: one per move).  The names are in
 from __future__ import annotations
 
 import bisect
+import functools
 import math
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, field, replace
 from enum import IntEnum
+from typing import NamedTuple
 
 import numpy as np
+import numpy.typing as npt
 from numba import njit
 
 from jsbsim_wake.control.layout import CMD, RoleCode
@@ -160,11 +163,32 @@ def _bisect_right(a: np.ndarray, n: int, x: float) -> int:
     return lo
 
 
+class ScriptArrays(NamedTuple):
+    """The compiled view of :class:`ScriptTables` (same arrays, same meaning), and the phases.
+
+    phases, prev_phases (n,) int64: each aircraft's script phase at the sensed step and at
+    the one before (-1 at the start; the step loop logs the changes and catches up).
+    """
+
+    role_code: npt.NDArray[np.int64]
+    start_m: npt.NDArray[np.float64]
+    moves: npt.NDArray[np.float64]
+    n_moves: npt.NDArray[np.int64]
+    phase_starts_s: npt.NDArray[np.float64]
+    n_phases: npt.NDArray[np.int64]
+    leader_starts_s: npt.NDArray[np.float64]
+    leader_commands: npt.NDArray[np.float64]
+    leader_phase_of: npt.NDArray[np.int64]
+    n_leader: npt.NDArray[np.int64]
+    phases: npt.NDArray[np.int64]
+    prev_phases: npt.NDArray[np.int64]
+
+
 @njit(cache=True)
-def trailer_command(t_s: float, i: int, start_m: np.ndarray, moves: np.ndarray,
-                    n_moves: np.ndarray, phase_starts_s: np.ndarray, n_phases: np.ndarray,
-                    commands_out: np.ndarray) -> int:
+def trailer_command(t_s: float, i: int, script: ScriptArrays, commands_out: np.ndarray) -> int:
     """Write trailer ``i``'s commanded offset and rate at ``t_s`` into ``commands_out[i]``; its phase."""
+    start_m, moves, n_moves = script.start_m, script.moves, script.n_moves
+    phase_starts_s, n_phases = script.phase_starts_s, script.n_phases
     phase = _bisect_right(phase_starts_s[i], n_phases[i], t_s) - 1
     k = _bisect_right(moves[i, :, MOVE.T0_S], n_moves[i], t_s) - 1
     out = commands_out[i]
@@ -194,9 +218,10 @@ def trailer_command(t_s: float, i: int, start_m: np.ndarray, moves: np.ndarray,
 
 
 @njit(cache=True)
-def leader_command(t_s: float, i: int, leader_starts_s: np.ndarray, leader_commands: np.ndarray,
-                   leader_phase_of: np.ndarray, n_leader: np.ndarray, commands_out: np.ndarray) -> int:
+def leader_command(t_s: float, i: int, script: ScriptArrays, commands_out: np.ndarray) -> int:
     """Write leader ``i``'s command in force at ``t_s`` into ``commands_out[i]``; its phase."""
+    leader_starts_s, leader_commands = script.leader_starts_s, script.leader_commands
+    leader_phase_of, n_leader = script.leader_phase_of, script.n_leader
     k = _bisect_right(leader_starts_s[i], n_leader[i], t_s) - 1
     # before the first start (t < 0) the Python list index -1 took the last command
     row = k if k >= 0 else n_leader[i] - 1
@@ -212,19 +237,21 @@ def leader_command(t_s: float, i: int, leader_starts_s: np.ndarray, leader_comma
 
 
 @njit(cache=True)
-def script_commands(t_s: float, role_code: np.ndarray, start_m: np.ndarray, moves: np.ndarray,
-                    n_moves: np.ndarray, phase_starts_s: np.ndarray, n_phases: np.ndarray,
-                    leader_starts_s: np.ndarray, leader_commands: np.ndarray,
-                    leader_phase_of: np.ndarray, n_leader: np.ndarray, commands_out: np.ndarray,
-                    phases_out: np.ndarray) -> None:
+def script_commands(t_s: float, script: ScriptArrays, commands_out: np.ndarray, phases_out: np.ndarray) -> None:
     """Every aircraft's command (``commands_out`` (n, len(CMD))) and phase (``phases_out`` (n,) int64) at ``t_s``."""
-    for i in range(role_code.shape[0]):
-        if role_code[i] == RoleCode.TRAILER:
-            phases_out[i] = trailer_command(t_s, i, start_m, moves, n_moves, phase_starts_s,
-                                            n_phases, commands_out)
+    for i in range(script.role_code.shape[0]):
+        if script.role_code[i] == RoleCode.TRAILER:
+            phases_out[i] = trailer_command(t_s, i, script, commands_out)
         else:
-            phases_out[i] = leader_command(t_s, i, leader_starts_s, leader_commands, leader_phase_of,
-                                           n_leader, commands_out)
+            phases_out[i] = leader_command(t_s, i, script, commands_out)
+
+
+def empty_script_arrays(n: int) -> ScriptArrays:
+    """The script of ``n`` aircraft with no commands (the step before the scripts exist)."""
+    return ScriptArrays(np.full(n, -1, dtype=np.int64), np.zeros((n, 3)), np.zeros((n, 0, len(MOVE))),
+                        np.zeros(n, np.int64), np.zeros((n, 1)), np.zeros(n, np.int64), np.zeros((n, 1)),
+                        np.zeros((n, 1, len(CMD))), np.zeros((n, 1), np.int64), np.zeros(n, np.int64),
+                        np.full(n, -1, dtype=np.int64), np.full(n, -1, dtype=np.int64))
 
 
 @dataclass
@@ -301,15 +328,15 @@ class ScriptTables:
 
     def evaluate(self, t_s: float, commands_out: np.ndarray, phases_out: np.ndarray) -> None:
         """:func:`script_commands` on these tables."""
-        script_commands(t_s, self.role_code, self.start_m, self.moves, self.n_moves,
-                        self.phase_starts_s, self.n_phases, self.leader_starts_s,
-                        self.leader_commands, self.leader_phase_of, self.n_leader, commands_out, phases_out)
+        script_commands(t_s, self.arrays, commands_out, phases_out)
 
-    def kernel_args(self) -> tuple:
-        """The tables in :func:`script_commands`'s order (after ``t_s``, before the outputs)."""
-        return (self.role_code, self.start_m, self.moves, self.n_moves, self.phase_starts_s,
-                self.n_phases, self.leader_starts_s, self.leader_commands, self.leader_phase_of,
-                self.n_leader)
+    @functools.cached_property
+    def arrays(self) -> ScriptArrays:
+        """The tables as the step takes them (the same arrays: edits show at the next step)."""
+        n = self.n_aircraft
+        return ScriptArrays(self.role_code, self.start_m, self.moves, self.n_moves, self.phase_starts_s,
+                            self.n_phases, self.leader_starts_s, self.leader_commands, self.leader_phase_of,
+                            self.n_leader, np.full(n, -1, dtype=np.int64), np.full(n, -1, dtype=np.int64))
 
     def pack_leader(self, i: int) -> None:
         """Leader ``i``'s compiled rows from its :class:`LeaderScript` (after a live change too)."""
@@ -370,8 +397,8 @@ class ScriptTables:
             counts[i] = j
             work = self.moves.copy()
             work[i] = rows
-            trailer_command(float(rows[j, MOVE.T0_S]), i, self.start_m, work, counts,
-                            self.phase_starts_s, self.n_phases, scratch)
+            trailer_command(float(rows[j, MOVE.T0_S]), i,
+                            self.arrays._replace(moves=work, n_moves=counts), scratch)
             rows[j, MOVE.P0_X_M:MOVE.P0_Z_M + 1] = scratch[i, CMD.X_M:CMD.Z_M + 1]
         # between two steps: the rows, then the count
         self.moves[i] = rows
@@ -381,8 +408,7 @@ class ScriptTables:
         """(offset m, rate m/s, phase) of trailer ``i`` at ``t_s``, each offset/rate shape (3,)."""
         self._check_trailer(i)
         out = new_commands(self.n_aircraft)
-        phase = trailer_command(float(t_s), i, self.start_m, self.moves, self.n_moves,
-                                self.phase_starts_s, self.n_phases, out)
+        phase = trailer_command(float(t_s), i, self.arrays, out)
         return (out[i, CMD.X_M:CMD.Z_M + 1].copy(), out[i, CMD.X_RATE_MPS:CMD.Z_RATE_MPS + 1].copy(),
                 phase)
 

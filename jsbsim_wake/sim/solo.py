@@ -11,27 +11,18 @@ set back afterwards, so the run's t = 0 is unchanged.
 
 from __future__ import annotations
 
-from jsbsim_wake.errors import RunFault
 from jsbsim_wake.metrics.solo import SoloReference
-from jsbsim_wake.sim.telemetry import AC
+from jsbsim_wake.telemetry import AC
 
 
 def measure_solo_reference(sim) -> dict[str, SoloReference]:
     """Step every FDM of ``sim`` (a trimmed :class:`~jsbsim_wake.sim.engine.CoSimulation`) once
-    with the wake off and return each aircraft's thrust and fuel flow, by name.
+    with the wake off (:meth:`~jsbsim_wake.sim.engine.CoSimulation.probe_solo`) and return each
+    aircraft's thrust and fuel flow, by name.
 
     Leaves the telemetry filled for that state (the wake computed for the next step).
     """
-    sim.gust_ned_fps[:] = 0.0
-    sim.rates_eff[:] = 0.0
-    sim.write_wake()
-    for v in sim.vehicles:
-        t0 = v.fdm.get_sim_time()
-        if not v.run():
-            raise RunFault(f"JSBSim stopped aircraft {v.name!r} in its first solo step", 0.0)
-        v.fdm.set_sim_time(t0)
-    sim.read_states()
-    sim.couple()
+    sim.probe_solo()
     rows = sim.telemetry.aircraft
     return {v.name: SoloReference(float(rows[i, AC.THRUST_N]), float(rows[i, AC.FUEL_FLOW_KG_S]))
             for i, v in enumerate(sim.vehicles)}

@@ -1,129 +1,92 @@
-"""The compiled half of a step: everything between reading the states and writing the controls.
+"""The sensed half of a step, compiled: the one function between the FDMs' reads and their writes.
 
-One call per step (:func:`sense_straight`) does, in this order::
+:func:`sense` runs, in this order, on one :class:`~jsbsim_wake.sim.structures.Step`::
 
-    flat reads -> raw rows (io_layout) -> wake bridge (effective wind and
-    rates, telemetry) -> script commands -> built-in autopilots -> flat writes
+    1 read        flat reads -> SI telemetry and frames        (sim.read)
+    2 couple      the wake on every receiver: straight or path  (sim.couple)
+    3 turbulence  the shared field added, where it is on         (sim.turbulence_stage)
+    4 control     script commands, then every built-in autopilot (sim.script, control.kernel)
+    5 write       controls and wake into the flat writes         (sim.io_layout)
 
-so that no Python runs per aircraft or per pair.  With the shared turbulence
-field on, :func:`sense_straight_turbulent` (chosen when the run starts) adds
-the field's wind and rates after the wake bridge
-(:mod:`~jsbsim_wake.sim.turbulence_bridge`).  In path mode the bridge is
-Python-driven (:class:`~jsbsim_wake.sim.path_bridge.PathBridge`), and the
-loop calls :func:`control_step` after it instead.
-
-Both return :class:`SENSE` flags: a script phase changed at this step (the
-loop logs the event), a state is not a number (the loop stops the run after
-recording the step).
+``stages`` (:class:`STAGE`) switches 2-4 (the solo probe couples only); 1 and 5
+always run.  Returns :class:`SENSE` flags: a script phase changed at this step
+(the loop logs the event), a state is not a number (the loop stops the run
+after recording the step).  No Python runs per aircraft or per pair.
 """
 
 from __future__ import annotations
 
-import math
 from enum import IntEnum
 
 from numba import njit
 
-from jsbsim_wake.control.kernel import formation_autopilot_step
+from jsbsim_wake.control.kernel import autopilot_step
 from jsbsim_wake.control.layout import CMD, RoleCode
-from jsbsim_wake.sim.bridge import bridge_step
-from jsbsim_wake.sim.io_layout import pack_controls, pack_wake, raw_from_reads
-from jsbsim_wake.sim.script import script_commands
-from jsbsim_wake.sim.telemetry import AC
-from jsbsim_wake.sim.turbulence_bridge import turbulence_bridge
+from jsbsim_wake.control.pack import Pilot
+from jsbsim_wake.sim.couple import couple_path, couple_straight
+from jsbsim_wake.sim.io_layout import pack_controls, pack_wake
+from jsbsim_wake.sim.read import NOT_FINITE, read_states
+from jsbsim_wake.sim.script import ScriptArrays, script_commands
+from jsbsim_wake.sim.structures import SWITCH
+from jsbsim_wake.sim.turbulence_stage import add_turbulence
+from jsbsim_wake.telemetry import AC
 
 
 class SENSE(IntEnum):
-    """Bits of what :func:`control_step` and :func:`sense_straight` return."""
+    """Bits of what :func:`sense` returns."""
 
     PHASE_CHANGED = 1
-    NOT_FINITE = 2
+    NOT_FINITE = NOT_FINITE
+
+
+class STAGE(IntEnum):
+    """Bits of :func:`sense`'s ``stages``: the stages that may be off."""
+
+    COUPLE = 1
+    TURBULENCE = 2
+    CONTROL = 4
+    ALL = 7
 
 
 @njit(cache=True)
-def control_step(t_s, dt_s, rows, role_code, start_m, moves, n_moves, phase_starts_s, n_phases,
-                 leader_starts_s, leader_commands, leader_phase_of, n_leader, leader_index,
-                 reference, R_vl_from_ecef, gains, trim,
-                 ap_state, commands, phases, prev_phases, controls, write_map, writes, gust_ned_fps,
-                 rates_eff):
-    """Script commands at ``t_s`` (s), every built-in autopilot, and the flat writes.
+def control_stage(t_s: float, dt_s: float, rows, script: ScriptArrays, pilot: Pilot) -> int:
+    """Script commands at ``t_s`` (s), then every built-in autopilot's controls (into ``pilot.controls``).
 
-    ``rows``: telemetry (n, len(AC)); the commanded station (``AC.CMD_*``)
-    and the phase (``AC.PHASE``, -1 for leaders) are written into it.  The
-    script tables are :meth:`ScriptTables.kernel_args
-    <jsbsim_wake.sim.script.ScriptTables.kernel_args>`; ``leader_index`` ..
-    ``controls`` the :class:`~jsbsim_wake.control.pack.Autopilots` arrays
-    (``reference``, ``R_vl_from_ecef``: the trailers' station references, see
-    :func:`~jsbsim_wake.control.kernel.formation_autopilot_step`);
-    ``phases``/``prev_phases`` (n,) int64.  ``writes`` receives the controls
-    and the wake (``gust_ned_fps``, ``rates_eff``).  Returns :class:`SENSE` flags.
+    ``rows``: telemetry (n, len(AC)); the commanded station (``AC.CMD_*``) and the phase
+    (``AC.PHASE``, -1 for leaders) are written into it.  Returns SENSE.PHASE_CHANGED if a
+    phase changed.
     """
-    script_commands(t_s, role_code, start_m, moves, n_moves, phase_starts_s, n_phases,
-                    leader_starts_s, leader_commands, leader_phase_of, n_leader, commands, phases)
+    commands, phases = pilot.commands, script.phases
+    script_commands(t_s, script, commands, phases)
     flags = 0
     for i in range(rows.shape[0]):
-        if role_code[i] == RoleCode.TRAILER:
+        if script.role_code[i] == RoleCode.TRAILER:
             rows[i, AC.CMD_X_M] = commands[i, CMD.X_M]
             rows[i, AC.CMD_Y_M] = commands[i, CMD.Y_M]
             rows[i, AC.CMD_Z_M] = commands[i, CMD.Z_M]
             rows[i, AC.PHASE] = phases[i]
         else:
             rows[i, AC.PHASE] = -1.0
-        if phases[i] != prev_phases[i]:
+        if phases[i] != script.prev_phases[i]:
             flags |= SENSE.PHASE_CHANGED
-        for c in range(AC.N_M, AC.R_RAD_S + 1):
-            if not math.isfinite(rows[i, c]):
-                flags |= SENSE.NOT_FINITE
-    formation_autopilot_step(rows, leader_index, role_code, reference, R_vl_from_ecef, gains, trim, ap_state,
-                             commands, dt_s, controls)
-    pack_controls(controls, write_map, writes)
-    pack_wake(gust_ned_fps, rates_eff, write_map, writes)
+    autopilot_step(rows, pilot, dt_s)
     return flags
 
 
 @njit(cache=True)
-def sense_straight(reads, read_map, raw, origin_ecef_m, R_ned0_from_ecef, tips_b, effective_span_m,
-                   segments_b, w_alpha, w_beta, lengths_m, rate_terms, model_code, core_coefficient,
-                   viscosity_m2_s, wake_on, filament_length_m, gust_ned_fps, rates_eff, tel, tel_pairs,
-                   tel_fil, t_s, dt_s, role_code, start_m, moves, n_moves, phase_starts_s, n_phases,
-                   leader_starts_s, leader_commands, leader_phase_of, n_leader, leader_index,
-                   reference, R_vl_from_ecef, gains,
-                   trim, ap_state, commands, phases, prev_phases, controls, write_map, writes):
-    """The whole sensed half of a straight-mode step (see the module docstring)."""
-    raw_from_reads(reads, read_map, raw)
-    bridge_step(raw, origin_ecef_m, R_ned0_from_ecef, tips_b, effective_span_m, segments_b, w_alpha,
-                w_beta, lengths_m, rate_terms, model_code, core_coefficient, viscosity_m2_s, wake_on,
-                filament_length_m, leader_index, gust_ned_fps, rates_eff, tel, tel_pairs, tel_fil)
-    return control_step(t_s, dt_s, tel, role_code, start_m, moves, n_moves, phase_starts_s, n_phases,
-                        leader_starts_s, leader_commands, leader_phase_of, n_leader, leader_index,
-                        reference, R_vl_from_ecef, gains,
-                        trim, ap_state, commands, phases, prev_phases, controls, write_map, writes,
-                        gust_ned_fps, rates_eff)
-
-
-@njit(cache=True)
-def sense_straight_turbulent(reads, read_map, raw, origin_ecef_m, R_ned0_from_ecef, tips_b, effective_span_m,
-                             segments_b, w_alpha, w_beta, lengths_m, rate_terms, model_code, core_coefficient,
-                             viscosity_m2_s, wake_on, filament_length_m, gust_ned_fps, rates_eff, tel,
-                             tel_pairs, tel_fil, t_s, dt_s, role_code, start_m, moves, n_moves, phase_starts_s,
-                             n_phases, leader_starts_s, leader_commands, leader_phase_of, n_leader,
-                             leader_index,
-                             reference, R_vl_from_ecef, gains, trim, ap_state, commands, phases, prev_phases,
-                             controls,
-                             write_map, writes, *turbulence):
-    """:func:`sense_straight` with the shared turbulence field added to the wake before the writes.
-
-    ``turbulence``: :attr:`TurbulenceBridge.args <jsbsim_wake.sim.turbulence_bridge.TurbulenceBridge.args>`.
-    A kernel of its own, chosen when the run starts, so that a run without the
-    shared field calls :func:`sense_straight` unchanged (bit-identical, no cost).
-    """
-    raw_from_reads(reads, read_map, raw)
-    bridge_step(raw, origin_ecef_m, R_ned0_from_ecef, tips_b, effective_span_m, segments_b, w_alpha,
-                w_beta, lengths_m, rate_terms, model_code, core_coefficient, viscosity_m2_s, wake_on,
-                filament_length_m, leader_index, gust_ned_fps, rates_eff, tel, tel_pairs, tel_fil)
-    turbulence_bridge(t_s, tel, gust_ned_fps, rates_eff, *turbulence)
-    return control_step(t_s, dt_s, tel, role_code, start_m, moves, n_moves, phase_starts_s, n_phases,
-                        leader_starts_s, leader_commands, leader_phase_of, n_leader, leader_index,
-                        reference, R_vl_from_ecef, gains,
-                        trim, ap_state, commands, phases, prev_phases, controls, write_map, writes,
-                        gust_ned_fps, rates_eff)
+def sense(step, t_s: float, dt_s: float, stages: int) -> int:
+    """The sensed half of a step (see the module docstring) at run time ``t_s`` (s), step ``dt_s`` (s)."""
+    flags = read_states(step.io, step.run, step.tel, step.frames)
+    switches = step.run.switches
+    if stages & STAGE.COUPLE:
+        if switches[SWITCH.PATH] != 0:
+            couple_path(step.run, step.frames, step.tel, step.receivers, step.wake, step.path)
+        else:
+            couple_straight(step.run, step.frames, step.tel, step.receivers, step.wake)
+    if stages & STAGE.TURBULENCE and switches[SWITCH.TURBULENCE] != 0:
+        add_turbulence(t_s, step.run, step.frames, step.tel.aircraft, step.turbulence, step.wake)
+    if stages & STAGE.CONTROL:
+        flags |= control_stage(t_s, dt_s, step.tel.aircraft, step.script, step.pilot)
+        pack_controls(step.pilot.controls, step.io)
+    pack_wake(step.wake, step.io)
+    return flags

@@ -10,25 +10,12 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
-
 from jsbsim_wake.errors import ModelError
 from jsbsim_wake.jsbsim_io.loader import LoadedModel
 from jsbsim_wake.jsbsim_io.properties import P, Prop, bind
 from jsbsim_wake.physics.geometry import Geometry
-from jsbsim_wake.sim.bridge import N_RAW, RAW
+from jsbsim_wake.sim.io_layout import DIRECT_READS, READ
 from jsbsim_wake.units import M_PER_FT
-
-#: The raw row, column by column (the engine-summed columns are handled apart).
-_RAW_PROPS: dict[RAW, Prop] = {
-    RAW.T_S: P.SIM_TIME_S, RAW.LAT_RAD: P.LAT_GEOD_RAD, RAW.LON_RAD: P.LON_RAD,
-    RAW.GEOD_ALT_FT: P.GEOD_ALT_FT, RAW.ECEF_X_FT: P.ECEF_X_FT, RAW.ECEF_Y_FT: P.ECEF_Y_FT,
-    RAW.ECEF_Z_FT: P.ECEF_Z_FT, RAW.VN_FPS: P.V_NORTH_FPS, RAW.VE_FPS: P.V_EAST_FPS,
-    RAW.VD_FPS: P.V_DOWN_FPS, RAW.PHI_RAD: P.PHI_RAD, RAW.THETA_RAD: P.THETA_RAD,
-    RAW.PSI_RAD: P.PSI_RAD, RAW.P_RAD_S: P.P_RAD_S, RAW.Q_RAD_S: P.Q_RAD_S, RAW.R_RAD_S: P.R_RAD_S,
-    RAW.ALPHA_RAD: P.ALPHA_RAD, RAW.BETA_RAD: P.BETA_RAD, RAW.VT_FPS: P.VTAS_FPS,
-    RAW.VC_FPS: P.VCAS_FPS, RAW.RHO_SLUG_FT3: P.RHO_SLUG_FT3, RAW.LIFT_LBF: P.F_WIND_Z_AERO_LBF,
-    RAW.AILERON: P.AILERON_CMD, RAW.ELEVATOR: P.ELEVATOR_CMD, RAW.RUDDER: P.RUDDER_CMD,
-}
 
 
 @dataclass
@@ -45,7 +32,7 @@ class Vehicle:
         self.n_engines = 0
         while pm.hasNode(f"propulsion/engine[{self.n_engines}]/thrust-lbs"):
             self.n_engines += 1
-        props = list(_RAW_PROPS.values()) + list(self.wake_props()) + [P.ALT_AGL_FT]
+        props = list(DIRECT_READS.values()) + list(self.wake_props()) + [P.ALT_AGL_FT]
         props += [P.SPAN_FT, P.CHORD_FT, P.AERO_RP_X_IN, P.AERO_RP_Z_IN, P.CG_X_IN, P.CG_Z_IN]
         props += [P.THROTTLE_CMD.at(i) for i in range(self.n_engines)]
         props += [P.THRUST_LBF.at(i) for i in range(self.n_engines)]
@@ -54,15 +41,14 @@ class Vehicle:
         self._throttle = [nodes[P.THROTTLE_CMD.at(i)] for i in range(self.n_engines)]
         fuel = [nodes[P.FUEL_FLOW_LB_S.at(i)] for i in range(self.n_engines)]
         self._has_fuel = all(node is not None for node in fuel) and self.n_engines > 0
-        # one flat list of getters: the RAW columns up to the throttle, then
+        # one flat list of getters: the READ columns up to the throttle, then
         # throttle[0], every engine's thrust, every engine's fuel flow
-        self._getters = [nodes[p].get_double_value for p in _RAW_PROPS.values()]
+        self._getters = [nodes[p].get_double_value for p in DIRECT_READS.values()]
         self._getters += [self._throttle[0].get_double_value] if self._throttle else []
         self._getters += [nodes[P.THRUST_LBF.at(i)].get_double_value for i in range(self.n_engines)]
         if self._has_fuel:
             self._getters += [node.get_double_value for node in fuel]
-        self._n_direct = len(_RAW_PROPS)
-        assert self._n_direct == RAW.THROTTLE and RAW.FUEL_FLOW_LB_S == N_RAW - 1
+        assert len(DIRECT_READS) == READ.THROTTLE
         w = [nodes[p] for p in self.wake_props()]
         self._gust_set = [n.set_double_value for n in w[:3]]
         self._rate_set = [n.set_double_value for n in w[3:]]
@@ -103,21 +89,6 @@ class Vehicle:
     def wake_setters(self) -> list:
         """Setters of the gust channel (N, E, D in ft/s) then the wake rates (p, q, r in rad/s)."""
         return self._gust_set + self._rate_set
-
-    def write_wake(self, gust_ned_fps, rates_rad_s) -> None:
-        """Gust (NED, ft/s) and wake rates (rad/s), each a sequence of 3."""
-        s = self._gust_set
-        s[0](gust_ned_fps[0]); s[1](gust_ned_fps[1]); s[2](gust_ned_fps[2])
-        r = self._rate_set
-        r[0](rates_rad_s[0]); r[1](rates_rad_s[1]); r[2](rates_rad_s[2])
-
-    def write_controls(self, aileron: float, elevator: float, rudder: float, throttle: float) -> None:
-        c = self._controls
-        c[0].set_double_value(aileron)
-        c[1].set_double_value(elevator)
-        c[2].set_double_value(rudder)
-        for node in self._throttle:
-            node.set_double_value(throttle)
 
     def run(self) -> bool:
         return self._fdm_run()

@@ -25,7 +25,7 @@ Kinds (units in the name):
 ``mean_abs_aileron``        mean |aileron command| (normalised, -1..1)
 ``mean``, ``mean_abs``, ``max_abs``, ``min``, ``max``, ``rms``, ``std``
                             that statistic of any telemetry ``column`` (the lower-case
-                            name of a :class:`~jsbsim_wake.sim.telemetry.AC` member,
+                            name of a :class:`~jsbsim_wake.telemetry.AC` member,
                             e.g. ``"phi_rad"``, ``"p_eff_rad_s"``)
 
 The solo reference of the change metrics is the aircraft's thrust (fuel flow)
@@ -43,7 +43,7 @@ import numpy as np
 
 from jsbsim_wake.metrics.history import History
 from jsbsim_wake.metrics.solo import SoloReference, window_stats
-from jsbsim_wake.sim.telemetry import AC
+from jsbsim_wake.telemetry import AC
 
 
 class MetricKind(str, Enum):

@@ -9,6 +9,7 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass, field
 from enum import Enum
+from typing import NamedTuple
 
 import numpy as np
 from numba import njit
@@ -99,6 +100,41 @@ class PathWakeConfig:
     def capacity(self, dt_s: float) -> int:
         """Ring-buffer length for a step of dt_s (nodes)."""
         return int(math.ceil(self.history_s / max(self.sample_interval_s, dt_s))) + 2
+
+    def transport(self, sample_interval_s: float | None = None) -> Transport:
+        """The kernels' :class:`Transport` of these options (``sample_interval_s``: the one in force)."""
+        return Transport(bool(self.descent), DECAY_CODE[self.decay], self.decay_parameters.as_array(),
+                         float(self.history_s),
+                         float(self.sample_interval_s if sample_interval_s is None else sample_interval_s))
+
+    def options(self) -> WakeOptions:
+        """The kernels' :class:`WakeOptions` of these options."""
+        return WakeOptions(NEAR_FIELD_CODE[self.near_field], float(self.merge_ratio),
+                           float(self.cull_distance_m))
+
+
+class Transport(NamedTuple):
+    """How the nodes move and decay, as the kernels take it (:class:`PathWakeConfig`).
+
+    descent: mutual-induction descent on; decay_code: :data:`DECAY_CODE`;
+    decay_params: (5,) :meth:`DecayParameters.as_array`; history_s: age beyond which
+    nodes are dropped, s; sample_interval_s: time between stored nodes, s.
+    """
+
+    descent: bool
+    decay_code: int
+    decay_params: np.ndarray
+    history_s: float
+    sample_interval_s: float
+
+
+class WakeOptions(NamedTuple):
+    """How one wake is integrated on a receiver: near_field (:data:`NEAR_FIELD_CODE`),
+    merge_ratio and cull_distance_m (:class:`PathWakeConfig`)."""
+
+    near_field: int
+    merge_ratio: float
+    cull_distance_m: float
 
 
 # ----------------------------------------------------------------------------- decay

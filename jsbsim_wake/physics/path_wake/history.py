@@ -9,12 +9,42 @@ co-simulation, a flat NED frame in tests).
 from __future__ import annotations
 
 import math
+from typing import NamedTuple
 
 import numpy as np
 from numba import njit
 
 from jsbsim_wake.errors import InputError
-from jsbsim_wake.physics.path_wake.config import DECAY_CODE, PathWakeConfig, decay_factor, reference_time_s
+from jsbsim_wake.physics.path_wake.config import PathWakeConfig, Transport, decay_factor, reference_time_s
+
+
+class Nodes(NamedTuple):
+    """The ring buffers of :class:`WakeHistory` as the kernels take them (world frame, m; s)."""
+
+    pos_w: np.ndarray
+    down_w: np.ndarray
+    t_emit: np.ndarray
+    gamma0: np.ndarray
+    gamma: np.ndarray
+    head: np.ndarray
+    count: np.ndarray
+    last_t: np.ndarray
+
+
+class Vertices(NamedTuple):
+    """One wake gathered for a receiver (:func:`~jsbsim_wake.physics.path_wake.evaluate.gather_vertices`):
+    verts (nv, 2, 3) right/left vertices, local frame, m; age_s, gamma0, gamma (nv,): age (s),
+    Gamma at emission and now (m^2/s).  Index 0 is the tips now, then the nodes newest first."""
+
+    verts: np.ndarray
+    age_s: np.ndarray
+    gamma0: np.ndarray
+    gamma: np.ndarray
+
+    @classmethod
+    def empty(cls, capacity: int) -> Vertices:
+        """Room for ``capacity`` vertices."""
+        return cls(np.empty((capacity, 2, 3)), np.empty(capacity), np.empty(capacity), np.empty(capacity))
 
 
 class WakeHistory:
@@ -28,7 +58,7 @@ class WakeHistory:
     gamma    (n, cap)       current Gamma;   head (n,) newest slot; count (n,) nodes;
     last_t   (n,)           time of the newest node; span_eff_m (n,) b'.
 
-    The kernels of this module and :mod:`jsbsim_wake.sim.path_bridge` work on
+    The kernels of this module and :mod:`jsbsim_wake.sim.couple` work on
     the arrays directly; the methods are the Python entry points.
     """
 
@@ -47,19 +77,21 @@ class WakeHistory:
         self.count = np.zeros(n_generators, dtype=np.int64)
         self.last_t = np.full(n_generators, -np.inf)
         self.span_eff_m = np.asarray(span_eff_m, dtype=float).copy()
-        self.decay_code = DECAY_CODE[config.decay]
-        self.decay_params = config.decay_parameters.as_array()
+        self.transport = config.transport()
+
+    @property
+    def nodes_arrays(self) -> Nodes:
+        """The arrays as the kernels take them."""
+        return Nodes(self.pos_w, self.down_w, self.t_emit, self.gamma0, self.gamma, self.head, self.count,
+                     self.last_t)
 
     def emit(self, g: int, t_s: float, tips_w: np.ndarray, x_w: np.ndarray, gamma_m2_s: float) -> None:
         """Store a node for generator g: tips_w (2, 3) right/left tips, x_w its flight direction."""
-        history_emit(self.pos_w, self.down_w, self.t_emit, self.gamma0, self.gamma, self.head,
-                     self.count, self.last_t, g, t_s, tips_w, x_w, gamma_m2_s)
+        history_emit(self.nodes_arrays, g, t_s, tips_w, x_w, gamma_m2_s)
 
     def advance(self, g: int, t_s: float, dt_s: float, wind_w: np.ndarray) -> None:
         """Move generator g's nodes over dt_s to time t_s (wind drift, descent, decay)."""
-        history_advance(self.pos_w, self.down_w, self.t_emit, self.gamma0, self.gamma, self.head,
-                        self.count, self.span_eff_m, g, t_s, dt_s, wind_w, self.config.descent,
-                        self.decay_code, self.decay_params, self.config.history_s)
+        history_advance(self.nodes_arrays, self.span_eff_m, g, t_s, dt_s, wind_w, self.transport)
 
     def seed_straight(self, g: int, t_s: float, tips_w: np.ndarray, x_air_w: np.ndarray,
                       airspeed_mps: float, gamma_m2_s: float) -> None:
@@ -69,11 +101,8 @@ class WakeHistory:
         wind drift of the node cancels the wind part of the ground track),
         then descended and decayed for a.
         """
-        history_seed_straight(self.pos_w, self.down_w, self.t_emit, self.gamma0, self.gamma,
-                              self.head, self.count, self.last_t, self.span_eff_m, g, t_s, tips_w,
-                              x_air_w, airspeed_mps, gamma_m2_s, self.config.sample_interval_s,
-                              self.config.history_s, self.config.descent, self.decay_code,
-                              self.decay_params)
+        history_seed_straight(self.nodes_arrays, self.span_eff_m, g, t_s, tips_w, x_air_w, airspeed_mps,
+                              gamma_m2_s, self.transport)
 
     def nodes(self, g: int) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
         """Newest first: positions (m, 2, 3), ages at ``last`` time (s), Gamma0, Gamma."""
@@ -104,9 +133,9 @@ def _descent_direction(tips_w, x_w, out):
 
 
 @njit(cache=True)
-def history_emit(pos_w, down_w, t_emit, gamma0, gamma, head, count, last_t, g, t_s, tips_w, x_w,
-                 gamma_m2_s):
-    """Push a node (see :meth:`WakeHistory.emit`)."""
+def history_emit(nodes, g, t_s, tips_w, x_w, gamma_m2_s):
+    """Push a node (see :meth:`WakeHistory.emit`); ``nodes``: :class:`Nodes`."""
+    pos_w, down_w, t_emit, gamma0, gamma, head, count, last_t = nodes
     cap = pos_w.shape[1]
     h = (head[g] + 1) % cap
     head[g] = h
@@ -123,13 +152,16 @@ def history_emit(pos_w, down_w, t_emit, gamma0, gamma, head, count, last_t, g, t
 
 
 @njit(cache=True)
-def history_advance(pos_w, down_w, t_emit, gamma0, gamma, head, count, span_eff_m, g, t_s, dt_s,
-                    wind_w, descent, decay_code, decay_params, history_s):
+def history_advance(nodes, span_eff_m, g, t_s, dt_s, wind_w, transport):
     """Transport and decay generator g's nodes over dt_s, ending at t_s; drop old ones.
 
+    nodes: :class:`Nodes`; span_eff_m (n,) b', m; wind_w (3,) the ambient wind in the
+    world frame, m/s; transport: :class:`~jsbsim_wake.physics.path_wake.config.Transport`.
     Descent over the step uses the circulation at its end (first order in dt;
     the circulation changes on the scale of t0, seconds, against dt ~ 0.01 s).
     """
+    pos_w, down_w, t_emit, gamma0, gamma, head, count, _ = nodes
+    descent, decay_code, decay_params, history_s, _interval = transport
     cap = pos_w.shape[1]
     b = span_eff_m[g]
     n = count[g]
@@ -166,10 +198,10 @@ def descent_distance_m(gamma0_m2_s, effective_span_m, age_s, descent, decay_code
 
 
 @njit(cache=True)
-def history_seed_straight(pos_w, down_w, t_emit, gamma0, gamma, head, count, last_t, span_eff_m, g,
-                          t_s, tips_w, x_air_w, airspeed_mps, gamma_m2_s, sample_interval_s,
-                          history_s, descent, decay_code, decay_params):
+def history_seed_straight(nodes, span_eff_m, g, t_s, tips_w, x_air_w, airspeed_mps, gamma_m2_s, transport):
     """Fill a straight, steady past (see :meth:`WakeHistory.seed_straight`)."""
+    pos_w, down_w, t_emit, gamma0, gamma, head, count, last_t = nodes
+    descent, decay_code, decay_params, history_s, sample_interval_s = transport
     cap = pos_w.shape[1]
     n = int(math.floor(history_s / sample_interval_s))
     if n > cap - 1:
@@ -186,8 +218,7 @@ def history_seed_straight(pos_w, down_w, t_emit, gamma0, gamma, head, count, las
         for f in range(2):
             for j in range(3):
                 node[f, j] = tips_w[f, j] - airspeed_mps * age * x_air_w[j] + z * down[j]
-        history_emit(pos_w, down_w, t_emit, gamma0, gamma, head, count, last_t, g, t_s - age,
-                     node, x_air_w, gamma_m2_s)
+        history_emit(nodes, g, t_s - age, node, x_air_w, gamma_m2_s)
         s = head[g]
         for j in range(3):
             down_w[g, s, j] = down[j]

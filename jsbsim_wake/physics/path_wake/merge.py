@@ -34,19 +34,18 @@ def _point_segment_distance2(px, py, pz, A, B):
 
 
 @njit(cache=True)
-def wake_line_integrals(verts, age_s, gamma0, gamma, near_field, x_fwd, merge_ratio, cull_distance_m,
-                        model_code, core_coefficient, viscosity_m2_s, centre, p0, e, I0, I1,
-                        diag):
+def wake_line_integrals(vertices, options, x_fwd, model, centre, p0, e, I0, I1, diag):
     """Add one generator's path wake to the half-line integrals of one receiver.
 
-    verts:   (nv, 2, 3) right/left vertices in a local Cartesian frame (m), index 0
-             the tips now, then the nodes newest first.
-    age_s, gamma0, gamma: (nv,) age (s), Gamma at emission and now (m^2/s) per vertex.
-    near_field: 0 closes the pair through the bound vortex (verts[0]); 1 continues
-             each filament from its tip to infinity along x_fwd (3,), the unit
-             flight direction now.
-    merge_ratio, cull_distance_m: see :class:`PathWakeConfig`.
-    model_code, core_coefficient, viscosity_m2_s: the vortex model (``core_parameters``).
+    vertices: the wake's :class:`~jsbsim_wake.physics.path_wake.history.Vertices`, every
+             row used: verts (nv, 2, 3) right/left vertices in a local Cartesian frame (m),
+             index 0 the tips now, then the nodes newest first; age_s, gamma0, gamma (nv,)
+             age (s), Gamma at emission and now (m^2/s) per vertex.
+    options: :class:`~jsbsim_wake.physics.path_wake.config.WakeOptions`: near_field 0
+             closes the pair through the bound vortex (verts[0]), 1 continues each filament
+             from its tip to infinity along x_fwd (3,), the unit flight direction now;
+             merge_ratio and cull_distance_m as in :class:`PathWakeConfig`.
+    model:   the :class:`~jsbsim_wake.physics.coupling.Model` (its vortex model: ``core_parameters``).
     centre:  (3,) the receiver's c.m. in the same frame (merging and culling distances).
     p0, e:   (6, 3) half-line starts and extents in the same frame.
     I0, I1:  (6, 3) accumulate int W ds and int s W ds (frame of verts), m/s.
@@ -54,6 +53,9 @@ def wake_line_integrals(verts, age_s, gamma0, gamma, near_field, x_fwd, merge_ra
              point of the wake nearest the centre, and its distance (m).
     Returns the number of field evaluations.
     """
+    verts, age_s, gamma0, gamma = vertices
+    near_field, merge_ratio, cull_distance_m = options
+    _rate_terms, model_code, core_coefficient, viscosity_m2_s = model
     nv = verts.shape[0]
     evals = 0
     A = np.empty(3)

@@ -31,8 +31,10 @@ from __future__ import annotations
 
 import math
 from enum import IntEnum
+from typing import NamedTuple
 
 import numpy as np
+import numpy.typing as npt
 from numba import njit
 
 from jsbsim_wake.physics.turbulence.design import LEVEL
@@ -426,28 +428,54 @@ def sample_points(values, levels, tile_keys, tile_cache, wind_ned_mps, t_s, poin
             out_ned_mps[p, j] = v[j]
 
 
+class Field(NamedTuple):
+    """The sampled field as the kernels take it.
+
+    values, levels, tile_keys, wind_ned_mps: the
+    :class:`~jsbsim_wake.physics.turbulence.field.TurbulenceField`'s arrays (float32
+    (n_levels, N/2, N/2, N, 2, 2, 3) m/s; (n_levels, N_LEVEL_COLUMNS); (n_levels,) uint64;
+    (3,) m/s NED); tile_cache: its :func:`new_tile_cache`, updated by every step.
+    """
+
+    values: npt.NDArray[np.float32]
+    levels: npt.NDArray[np.float64]
+    tile_keys: npt.NDArray[np.uint64]
+    tile_cache: npt.NDArray[np.float64]
+    wind_ned_mps: npt.NDArray[np.float64]
+
+
+class Rotary(NamedTuple):
+    """The aircraft that fly through a field, their rotary-gust filters and their state (n aircraft).
+
+    span_m (n,): b, m; tip_levels (n,) int64: the number of coarsest levels the tips sample
+    (:func:`tip_level_count`); p_gain (n,), p_sections (n, S, 3) (columns :class:`PSECTION`):
+    the p filters; p_state (n, S, 2) (columns :class:`PSTATE`), state (n, N_STATE)
+    (:class:`STATE`): the filters' state, updated (an aircraft with ``state[i, STARTED] == 0``
+    starts in steady state); work: scratch from :func:`new_step_work` (no allocation per step).
+    """
+
+    span_m: npt.NDArray[np.float64]
+    tip_levels: npt.NDArray[np.int64]
+    p_gain: npt.NDArray[np.float64]
+    p_sections: npt.NDArray[np.float64]
+    p_state: npt.NDArray[np.float64]
+    state: npt.NDArray[np.float64]
+    work: npt.NDArray[np.float64]
+
+
 @njit(cache=True)
-def turbulence_step(values, levels, tile_keys, tile_cache, wind_ned_mps, t_s, dt_s, positions_ned_m,
-                    R_b_from_ned, airspeed_mps, span_m, tip_levels, p_gain, p_sections, p_state, state, work,
-                    out):
+def turbulence_step(field, rotary, t_s, dt_s, positions_ned_m, R_b_from_ned, airspeed_mps, out):
     """Gusts and rotary gusts of every aircraft at ``t_s`` (one call per step, in step order).
 
-    values, levels, tile_keys, wind_ned_mps: the field
-        (:class:`~jsbsim_wake.physics.turbulence.field.TurbulenceField`); tile_cache: its
-        :func:`new_tile_cache` (updated);
+    field: :class:`Field`; rotary: :class:`Rotary` (its state updated);
     t_s: time since the field was frozen, s; dt_s: the step (the filters' rate);
     positions_ned_m (n, 3): c.m., NED from the VL origin, m;
     R_b_from_ned (n, 3, 3): body from that NED frame;
     airspeed_mps (n,): true airspeed V (Taylor's hypothesis and the handbook's filters);
-    span_m (n,): b; tip_levels (n,) int64: the number of coarsest levels the tips sample
-        (:func:`tip_level_count`); p_gain (n,), p_sections (n, S, 3) (columns :class:`PSECTION`):
-        the p filters;
-    p_state (n, S, 2) (columns :class:`PSTATE`), state (n, N_STATE) (:class:`STATE`): the
-        filters' state, updated (an aircraft with ``state[i, STARTED] == 0`` starts in steady state);
-    work: scratch from :func:`new_step_work` (no allocation per step); out (n, 6): columns
-        :class:`TurbulenceOut`.
-
+    out (n, 6): columns :class:`TurbulenceOut`.
     """
+    values, levels, tile_keys, tile_cache, wind_ned_mps = field
+    span_m, tip_levels, p_gain, p_sections, p_state, state, work = rotary
     n_plan = 3 * values.shape[0] * TILES_PER_LEVEL
     plan = work[:n_plan]
     pts = work[n_plan:n_plan + 3, :3]

@@ -5,7 +5,7 @@ selects with ``turbulence_field = "shared"``; :meth:`SharedTurbulence.build`
 generates the field once per run and designs each aircraft's rotary-gust
 filters; :meth:`SharedTurbulence.step` (or the compiled
 :func:`~jsbsim_wake.physics.turbulence.sample.turbulence_step` with
-:attr:`SharedTurbulence.kernel_args`) fills, per aircraft, the gust at the
+:attr:`SharedTurbulence.arrays` and :attr:`SharedTurbulence.rotary`) fills, per aircraft, the gust at the
 c.m. (NED) and the rotary gusts (the air's rates).
 """
 
@@ -23,7 +23,8 @@ from jsbsim_wake.physics.turbulence.design import FieldDesign
 from jsbsim_wake.physics.turbulence.field import TurbulenceField, generate
 from jsbsim_wake.physics.turbulence.milspec import Spectrum, TurbulenceIntensity, milspec_intensity
 from jsbsim_wake.physics.turbulence.rotary import P_FILTER_SECTIONS, PFilter, design_p_filter
-from jsbsim_wake.physics.turbulence.sample import (N_STATE, PSTATE, TURBULENCE_OUT_SIZE, new_step_work,
+from jsbsim_wake.physics.turbulence.sample import (N_STATE, PSTATE, TURBULENCE_OUT_SIZE, Field, Rotary,
+                                                   new_step_work,
                                                    new_tile_cache, tip_level_count,
                                                    turbulence_step)
 
@@ -143,13 +144,17 @@ class SharedTurbulence:
     def n_aircraft(self) -> int:
         return self.span_m.shape[0]
 
-    def kernel_args(self) -> tuple:
-        """Arguments of :func:`turbulence_step` before ``t_s`` and after ``airspeed_mps``:
-        ``turbulence_step(*head, t_s, dt_s, positions, R_b_from_ned, airspeed, *tail, out)``."""
+    @property
+    def arrays(self) -> Field:
+        """The field as :func:`turbulence_step` takes it."""
         f = self.field
-        return ((f.values, f.levels, f.tile_keys, self.tile_cache, f.wind_ned_mps),
-                (self.span_m, self.tip_levels, self.p_gain, self.p_sections, self.p_state, self.state,
-                 self.work))
+        return Field(f.values, f.levels, f.tile_keys, self.tile_cache, f.wind_ned_mps)
+
+    @property
+    def rotary(self) -> Rotary:
+        """The aircraft, their filters and state as :func:`turbulence_step` takes them."""
+        return Rotary(self.span_m, self.tip_levels, self.p_gain, self.p_sections, self.p_state, self.state,
+                      self.work)
 
     def new_output(self) -> np.ndarray:
         """An (n, 6) output array, columns :class:`~jsbsim_wake.physics.turbulence.sample.TurbulenceOut`."""
@@ -163,6 +168,5 @@ class SharedTurbulence:
         ``dt_s``; positions_ned_m (n, 3), NED from the VL origin, m;
         R_b_from_ned (n, 3, 3); airspeed_mps (n,) true airspeed.
         """
-        head, tail = self.kernel_args()
-        turbulence_step(*head, t_s, self.dt_s, positions_ned_m, R_b_from_ned,
-                        np.asarray(airspeed_mps, dtype=float), *tail, out)
+        turbulence_step(self.arrays, self.rotary, t_s, self.dt_s, positions_ned_m, R_b_from_ned,
+                        np.asarray(airspeed_mps, dtype=float), out)

@@ -26,6 +26,7 @@ from dataclasses import dataclass, field
 from enum import IntEnum
 
 import numpy as np
+import numpy.typing as npt
 
 
 class AC(IntEnum):
@@ -87,6 +88,16 @@ class AC(IntEnum):
     TURBULENCE_P_RAD_S = 51  #: shared-field effective air roll rate, body, rad/s
     TURBULENCE_Q_RAD_S = 52  #: shared-field effective air pitch rate, body, rad/s
     TURBULENCE_R_RAD_S = 53  #: shared-field effective air yaw rate, body, rad/s
+    # read once per step for the stages after the read (coupling, turbulence, control)
+    REL_X_RATE_MPS = 54     #: rate of REL_X_M in the leader's turning heading frame, m/s (NaN: no leader)
+    REL_Y_RATE_MPS = 55     #: rate of REL_Y_M, m/s
+    REL_Z_RATE_MPS = 56     #: rate of REL_Z_M, m/s
+    ECEF_X_M = 57           #: c.m., ECEF (WGS-84), m
+    ECEF_Y_M = 58
+    ECEF_Z_M = 59
+    RHO_KG_M3 = 60          #: air density, kg/m^3
+    LIFT_N = 61             #: aerodynamic lift (JSBSim's LIFT axis, positive up), N
+    GAMMA_M2_S = 62         #: circulation of the aircraft's own wake, L / (rho V b'), m^2/s (0 at rest)
 
 
 class PAIR(IntEnum):
@@ -108,7 +119,9 @@ class Telemetry:
 
     names: tuple[str, ...]
     roles: tuple[str, ...]                  #: "leader" or "trailer" per aircraft
-    leader_index: tuple[int, ...]           #: index of each aircraft's leader (-1 for none)
+    #: each aircraft's leader (-1 for none), (n,) int64 (any sequence of ints is taken; the run holds
+    #: this one array)
+    leader_index: npt.NDArray[np.int64]
     origin_lat_rad: float
     origin_lon_rad: float
     origin_alt_m: float
@@ -119,6 +132,7 @@ class Telemetry:
 
     def __post_init__(self) -> None:
         n = len(self.names)
+        self.leader_index = np.array(self.leader_index, dtype=np.int64).reshape(n)
         self.aircraft = np.full((n, len(AC)), np.nan)
         self.pairs = np.full((n, n, len(PAIR)), np.nan)
         self.filaments_ned_m = np.full((n, 2, 2, 3), np.nan)
