@@ -73,15 +73,23 @@ class History:
         """Three consecutive columns starting at ``first``, (n, 3)."""
         return np.stack([self.column(i, AC(int(first) + k)) for k in range(3)], axis=-1)
 
-    def series(self, i: int) -> Series:
-        """The metric columns of aircraft i (:class:`~jsbsim_wake.metrics.solo.Series`)."""
+    def series(self, i: int, solo: "History | None" = None) -> Series:
+        """The metric columns of aircraft i (:class:`~jsbsim_wake.metrics.solo.Series`).
+
+        solo: the history of the run's solo run (:mod:`jsbsim_wake.sim.solo`), whose
+        thrust and fuel flow of aircraft i become the series' solo columns, step for
+        step; None: no solo run (the constant reference applies).
+        """
         err = self.vector(i, AC.REL_X_M) - self.vector(i, AC.CMD_X_M)
-        return Series(
+        out = Series(
             t_s=self.column(i, AC.T_S), phase=self.column(i, AC.PHASE),
             thrust_n=self.column(i, AC.THRUST_N), fuel_flow_kg_s=self.column(i, AC.FUEL_FLOW_KG_S),
             position_error_m=np.linalg.norm(err, axis=-1),
             wake_wind_mps=np.linalg.norm(self.vector(i, AC.WIND_N_MPS), axis=-1),
             p_eff_rad_s=self.column(i, AC.P_EFF_RAD_S))
+        if solo is None:
+            return out
+        return out.with_solo(solo.column(i, AC.THRUST_N), solo.column(i, AC.FUEL_FLOW_KG_S))
 
     def min_separation_m(self) -> float:
         """Smallest c.m. distance of any two aircraft over the history, m (inf when none)."""
