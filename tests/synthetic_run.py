@@ -127,19 +127,32 @@ def steps(tel: Telemetry, seconds: float) -> Iterator[int]:
         yield step
 
 
+def solo_thrust_n(thrust_n: np.ndarray, t_s: np.ndarray) -> np.ndarray:
+    """The synthetic solo run's thrust: 5 % above the run's, with a wobble (N)."""
+    return 1.05 * thrust_n + 3.0 * np.sin(2.0 * t_s)[:, None]
+
+
 def record(path: str, seconds: float, n_trailers: int = 1, record_rate_hz: float | None = None,
-           visual_rate_hz: float | None = None) -> Telemetry:
-    """Record a synthetic run in this process; returns the Telemetry (holding the last step)."""
+           visual_rate_hz: float | None = None, solo: bool = False) -> Telemetry:
+    """Record a synthetic run in this process; returns the Telemetry (holding the last step).
+
+    ``solo``: also record a solo run (:meth:`Recorder.solo`): :func:`solo_thrust_n`, the run's fuel flow.
+    """
     tel = make_telemetry(n_trailers)
+    columns: list[np.ndarray] = []
     with Recorder.open(path, telemetry=tel, metadata=make_metadata(tel), dt_s=DT_S,
                        record_rate_hz=record_rate_hz, visual_rate_hz=visual_rate_hz) as rec:
         last_phase = -1
         for _ in steps(tel, seconds):
             rec.record(tel)
+            columns.append(tel.aircraft[:, [AC.T_S, AC.THRUST_N, AC.FUEL_FLOW_KG_S]].copy())
             phase = int(tel.aircraft[1, AC.PHASE])
             if phase != last_phase:
                 rec.event(tel.t_s, LogLevel.INFO, f"phase '{PHASES[phase]}' begins")
                 last_phase = phase
+        if solo:
+            c = np.array(columns)
+            rec.solo(c[:, :, 0], solo_thrust_n(c[:, :, 1], c[:, 0, 0]), c[:, :, 2])
     return tel
 
 

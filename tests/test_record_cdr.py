@@ -15,6 +15,7 @@ import struct
 from pathlib import Path
 from typing import Any
 
+import numpy as np
 import pytest
 from mcap.reader import make_reader
 
@@ -30,7 +31,7 @@ _PRIMITIVES = {"float64": "d", "int32": "i", "uint32": "I"}
 @pytest.fixture(scope="module")
 def run_file(tmp_path_factory: pytest.TempPathFactory) -> Path:
     path = tmp_path_factory.mktemp("cdr") / "run.mcap"
-    syn.record(str(path), SECONDS, n_trailers=2)
+    syn.record(str(path), SECONDS, n_trailers=2, solo=True)
     return path
 
 
@@ -112,7 +113,7 @@ def check_against_reader(path: Path, decoded: dict[str, list[Any]], get: Any) ->
     run = load_run(path)
     start_ns = int(run.metadata["start_time_ns"])
     for i, name in enumerate(run.names):
-        for kind in (AircraftTopic.STATE, AircraftTopic.WAKE, AircraftTopic.AUTOPILOT):
+        for kind in (AircraftTopic.STATE, AircraftTopic.WAKE, AircraftTopic.AUTOPILOT, AircraftTopic.SOLO):
             topic = f"/aircraft/{name}/{kind.value}"
             columns = run.topic(name, kind)
             if run.leader_index[i] < 0 and kind is AircraftTopic.AUTOPILOT:
@@ -140,13 +141,22 @@ def check_against_reader(path: Path, decoded: dict[str, list[Any]], get: Any) ->
                             assert same_float(get(g, field), wanted), (topic, field, r)
     # NaN travels as NaN: the leader has no fuel-flow model
     assert all(math.isnan(get(m, "fuel_flow_kg_s")) for m in decoded["/aircraft/lead/state"])
+    assert all(math.isnan(get(m, "fuel_flow_kg_s")) for m in decoded["/aircraft/lead/solo"])
+    # the solo run's messages sit beside the state messages, step for step (written after the run)
+    for name in run.names:
+        state, solo = run.topic(name, AircraftTopic.STATE), run.topic(name, AircraftTopic.SOLO)
+        assert list(solo) == ["t_s", "thrust_n", "fuel_flow_kg_s"]
+        np.testing.assert_array_equal(solo["t_s"], state["t_s"])
+        np.testing.assert_array_equal(solo["thrust_n"], syn.solo_thrust_n(state["thrust_n"][:, None],
+                                                                           state["t_s"])[:, 0])
 
 
 def test_a_decoder_written_from_the_cdr_rules_reads_every_data_message(run_file: Path) -> None:
     decoded = decode_all(run_file)
     assert set(decoded) == {"/aircraft/lead/state", "/aircraft/lead/wake", "/aircraft/wing1/state",
                             "/aircraft/wing1/wake", "/aircraft/wing1/autopilot", "/aircraft/wing2/state",
-                            "/aircraft/wing2/wake", "/aircraft/wing2/autopilot"}
+                            "/aircraft/wing2/wake", "/aircraft/wing2/autopilot", "/aircraft/lead/solo",
+                            "/aircraft/wing1/solo", "/aircraft/wing2/solo"}
     check_against_reader(run_file, decoded, lambda m, key: m[key])
     phases = {m["phase_name"] for m in decoded["/aircraft/wing1/autopilot"]}
     assert phases == {"join"}  # 1.5 s: the first phase only
@@ -164,7 +174,7 @@ def test_mcap_ros2_support_decodes_every_data_message(run_file: Path) -> None:
         topics = [t for t in load_run(run_file).counts if t.startswith("/aircraft/") and not t.endswith("/fix")]
         for _, channel, _, message in reader.iter_decoded_messages(topics=topics, log_time_order=True):
             decoded.setdefault(channel.topic, []).append(message)
-    assert len(decoded) == 8
+    assert len(decoded) == 11
     check_against_reader(run_file, decoded, getattr)
 
 
@@ -174,7 +184,7 @@ def test_schema_text_is_a_valid_ros2msg_definition(run_file: Path) -> None:
     assert summary is not None
     schemas = {s.name: s for s in summary.schemas.values() if s.encoding == "ros2msg"}
     assert set(schemas) == {"jsbsim_wake/msg/AircraftState", "jsbsim_wake/msg/AircraftWake",
-                            "jsbsim_wake/msg/AircraftAutopilot"}
+                            "jsbsim_wake/msg/AircraftAutopilot", "jsbsim_wake/msg/AircraftSolo"}
     for schema in schemas.values():
         types = parse_ros2msg(schema.data.decode())
         assert types["builtin_interfaces/Time"] == [("int32", "sec"), ("uint32", "nanosec")]

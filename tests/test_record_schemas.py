@@ -23,7 +23,7 @@ from jsbsim_wake.record.topics import SchemaName
 @pytest.fixture(scope="module")
 def run_file(tmp_path_factory: pytest.TempPathFactory) -> Path:
     path = tmp_path_factory.mktemp("schemas") / "run.mcap"
-    syn.record(str(path), 1.5, n_trailers=2)
+    syn.record(str(path), 1.5, n_trailers=2, solo=True)
     return path
 
 
@@ -44,7 +44,7 @@ def test_every_message_validates(run_file: Path) -> None:
                 validators[schema.id] = Draft202012Validator(document)
             validators[schema.id].validate(json.loads(message.data))
     assert seen == {cdr.ROS2_TYPE.get(s, s.value) for s in SchemaName}
-    assert set(cdr.ROS2_TYPE) == {SchemaName.STATE, SchemaName.WAKE, SchemaName.AUTOPILOT}
+    assert set(cdr.ROS2_TYPE) == {SchemaName.STATE, SchemaName.WAKE, SchemaName.AUTOPILOT, SchemaName.SOLO}
 
 
 def test_scene_draws_aircraft_and_filaments(run_file: Path) -> None:

@@ -14,7 +14,7 @@ import numpy as np
 from jsbsim_wake.errors import InputError
 from jsbsim_wake.outputs import check_dir
 from jsbsim_wake.metrics.solo import WindowStats
-from jsbsim_wake.record.metrics import phase_tables
+from jsbsim_wake.record.metrics import phase_tables, solo_text
 from jsbsim_wake.record.reader import Run, load_run
 
 
@@ -100,7 +100,7 @@ def _arrow_column(values: np.ndarray) -> object:
 def _write_metadata(run: Run, directory: Path) -> Path:
     path = directory / "metadata.json"
     path.write_text(json.dumps({"complete": run.complete, "status": run.status, "counts": run.counts,
-                                "metadata": run.metadata}, indent=2) + "\n")
+                                "solo_run": solo_text(run), "metadata": run.metadata}, indent=2) + "\n")
     return path
 
 

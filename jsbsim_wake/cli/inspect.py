@@ -8,7 +8,7 @@ import math
 from typing import Any
 
 from jsbsim_wake.metrics.solo import format_table
-from jsbsim_wake.record.metrics import NOT_AVAILABLE, phase_tables, run_metrics
+from jsbsim_wake.record.metrics import NOT_AVAILABLE, phase_tables, run_metrics, solo_text
 from jsbsim_wake.record.reader import Run, load_run
 from jsbsim_wake.sim.summary import user_code_lines
 
@@ -73,10 +73,11 @@ def _text(run: Run, doc: dict[str, Any]) -> str:
     elif solo == NOT_AVAILABLE:
         lines.append(f"  thrust / fuel flow against solo: {NOT_AVAILABLE}")
     else:
-        lines.append("  against solo, per phase (" + "; ".join(
+        lines.append(f"  solo: {solo_text(run)}")
+        lines.append("  against solo, per phase, ± one standard error (constant reference: " + "; ".join(
             f"{name}: thrust {e['solo']['thrust_n']:.4g} N"
             + (f", fuel {e['solo']['fuel_flow_kg_s']:.4g} kg/s" if "fuel_flow_kg_s" in e["solo"] else "")
-            for name, e in solo.items()) + "):")
+            for name, e in solo.items() if "thrust_n" in e["solo"]) + "):")
         lines += ["    " + line for line in format_table(phase_tables(run))]
     return "\n".join(lines)
 

@@ -1,6 +1,6 @@
 """The data topics as ROS 2 messages in CDR: their ros2msg definitions and byte layouts (numpy dtypes).
 
-``/aircraft/<name>/state``, ``/wake`` and ``/autopilot`` are written as ROS 2
+``/aircraft/<name>/state``, ``/wake``, ``/autopilot`` (and ``/solo``, the solo run's) are written as ROS 2
 messages (MCAP schema encoding ``ros2msg``, message encoding ``cdr``), which
 Foxglove decodes without ROS: a binary float64 is exact and costs no
 printing, and NaN ("not defined at this step") is simply stored.
@@ -33,6 +33,7 @@ from jsbsim_wake.record.schemas import schema_dict
 from jsbsim_wake.record.topics import (
     AUTOPILOT_COLUMNS,
     GENERATOR_COLUMNS,
+    SOLO_COLUMNS,
     STATE_COLUMNS,
     WAKE_COLUMNS,
     SchemaName,
@@ -50,6 +51,7 @@ ROS2_TYPE: dict[SchemaName, str] = {
     SchemaName.STATE: "jsbsim_wake/msg/AircraftState",
     SchemaName.WAKE: "jsbsim_wake/msg/AircraftWake",
     SchemaName.AUTOPILOT: "jsbsim_wake/msg/AircraftAutopilot",
+    SchemaName.SOLO: "jsbsim_wake/msg/AircraftSolo",
 }
 GENERATOR_TYPE = "jsbsim_wake/AircraftWakeGenerator"
 TIME_TYPE = "builtin_interfaces/Time"
@@ -62,6 +64,7 @@ WAKE_VALUES: tuple[AC, ...] = (AC.T_S, *WAKE_COLUMNS)
 #: ``turbulence_*`` fields.  The reader still decodes them (those columns read NaN).
 LEGACY_WAKE_VALUES: tuple[AC, ...] = tuple(c for c in WAKE_VALUES if c < AC.TURBULENCE_N_MPS)
 AUTOPILOT_VALUES: tuple[AC, ...] = (AC.T_S, *AUTOPILOT_COLUMNS)
+SOLO_VALUES: tuple[AC, ...] = SOLO_COLUMNS
 
 _U32 = struct.Struct("<I")
 
@@ -104,6 +107,11 @@ def _stamped(values: int) -> _Cursor:
 def state_dtype() -> np.dtype:
     """One ``AircraftState`` message: timestamp, then ``values`` (len(STATE_VALUES),) float64."""
     return _stamped(len(STATE_VALUES)).dtype()
+
+
+def solo_dtype() -> np.dtype:
+    """One ``AircraftSolo`` message: timestamp, then ``values`` (len(SOLO_VALUES),) float64."""
+    return _stamped(len(SOLO_VALUES)).dtype()
 
 
 def generator_field(j: int) -> str:
@@ -185,6 +193,8 @@ def schema_text(name: SchemaName) -> bytes:
         lines = _definition(name, WAKE_VALUES, [_line(f"{GENERATOR_TYPE}[]", "generators", fields["generators"])])
         lines += _dependency(GENERATOR_TYPE, [_line("string", "name", items["name"]["description"])] + [
             _line("float64", field_name(c), items[field_name(c)]["description"]) for c in GENERATOR_COLUMNS])
+    elif name is SchemaName.SOLO:
+        lines = _definition(name, SOLO_VALUES)
     elif name is SchemaName.AUTOPILOT:
         _, fields = _doc(name)
         lines = _definition(name, AUTOPILOT_VALUES, [_line("int32", "phase", fields["phase"]),

@@ -8,6 +8,7 @@ from typing import Any
 
 import numpy as np
 
+from jsbsim_wake.errors import InputError
 from jsbsim_wake.metrics.solo import Series, SoloReference, WindowStats, phase_table
 from jsbsim_wake.record.reader import Run
 from jsbsim_wake.record.topics import AircraftTopic
@@ -92,6 +93,9 @@ def series(run: Run, name: str) -> Series:
 
     The state, wake and autopilot messages of one aircraft are written at the
     same steps; a cut-off recording is truncated to the rows every topic has.
+    The solo topic, when the run flew a solo run, gives the series' solo
+    columns row for row (NaN beyond the rows it has); without one (a calm-air
+    run, a file written before solo runs) the constant reference applies.
     """
     state = run.topic(name, AircraftTopic.STATE)
     wake = run.topic(name, AircraftTopic.WAKE)
@@ -106,9 +110,16 @@ def series(run: Run, name: str) -> Series:
         err, phase = nan, np.full(n, -1.0)
     wind = (np.linalg.norm(np.stack([wake[f"wind_{a}_mps"][:n] for a in "ned"], axis=-1), axis=-1)
             if wake else nan)
-    return Series(t_s=state["t_s"][:n] if n else nan, phase=phase, thrust_n=state["thrust_n"][:n],
-                  fuel_flow_kg_s=state["fuel_flow_kg_s"][:n], position_error_m=err, wake_wind_mps=wind,
-                  p_eff_rad_s=wake["p_eff_rad_s"][:n] if wake else nan)
+    out = Series(t_s=state["t_s"][:n] if n else nan, phase=phase, thrust_n=state["thrust_n"][:n],
+                 fuel_flow_kg_s=state["fuel_flow_kg_s"][:n], position_error_m=err, wake_wind_mps=wind,
+                 p_eff_rad_s=wake["p_eff_rad_s"][:n] if wake else nan)
+    solo = run.topic(name, AircraftTopic.SOLO)
+    if not solo:
+        return out
+    k = min(n, solo["t_s"].size)
+    if not np.allclose(solo["t_s"][:k], out.t_s[:k], rtol=0.0, atol=1e-6):
+        raise InputError(f"{run.path}: /aircraft/{name}/solo does not hold the run's recorded steps")
+    return out.with_solo(solo["thrust_n"], solo["fuel_flow_kg_s"])
 
 
 def phase_tables(run: Run) -> dict[str, tuple[WindowStats, ...]]:
@@ -120,17 +131,32 @@ def phase_tables(run: Run) -> dict[str, tuple[WindowStats, ...]]:
 
 
 def change_against_solo(run: Run) -> dict[str, Any] | str:
-    """Per aircraft with a solo reference, per phase: mean thrust and fuel flow and the change (%).
+    """Per aircraft with a solo reference, per phase: mean thrust and fuel flow and the change (%) with its ±.
 
-    "n/a" when the metadata holds no solo reference.
+    ``solo``: the constant reference (one step after the trim); ``solo_run``:
+    what the changes are measured against (the solo run, or that constant);
+    ``phases``: :class:`~jsbsim_wake.metrics.solo.WindowStats` fields.  "n/a"
+    when the file holds neither a solo reference nor a solo run.
     """
     out: dict[str, Any] = {}
     for name, table in phase_tables(run).items():
         reference = SoloReference.from_dict(run.solo_reference(name))
-        if reference is None:
+        if reference is None and not run.topic(name, AircraftTopic.SOLO):
             continue
-        out[name] = {"solo": reference.as_dict(), "phases": [r.as_dict() for r in table]}
+        out[name] = {"solo": reference.as_dict() if reference is not None else {},
+                     "solo_run": solo_text(run),
+                     "phases": [r.as_dict() for r in table]}
     return out or NOT_AVAILABLE
+
+
+def solo_text(run: Run) -> str:
+    """What the file's "against solo" is measured against: the run's own line, or (a file cut off or
+    written before solo runs were recorded) what its topics show."""
+    if run.solo_run:
+        return run.solo_run
+    if any(run.topic(name, AircraftTopic.SOLO) for name in run.names):
+        return "flown again, wake off, same seed and air (the file's solo topics)"
+    return "constant (one step after the trim, wake off)"
 
 
 def run_metrics(run: Run) -> dict[str, Any]:

@@ -28,6 +28,7 @@ class Frame(IntEnum):
     EVENTS = 3   #: JSON list of [t_s, level, message]
     SYNC = 4     #: empty; the child answers ``synced`` once everything before it is on disk
     FINISH = 5   #: JSON: {"reason": finish reason, "status": more string fields of the status record}
+    SOLO = 6     #: uint32 rows, uint32 aircraft, then float64 (rows, aircraft, 3): the solo run's t_s, thrust, fuel flow
 
 
 class Reply:

@@ -35,6 +35,7 @@ from jsbsim_wake.record.topics import (
     EVENTS_TOPIC,
     GENERATOR_COLUMNS,
     RUN_METADATA_NAME,
+    SOLO_COLUMNS,
     STATE_COLUMNS,
     STATUS_METADATA_NAME,
     WAKE_COLUMNS,
@@ -60,8 +61,10 @@ class Run:
 
     ``columns[topic][field]`` is a 1-D array, one entry per message of that
     topic; NaN where a field was not defined.  Loaded topics: every
-    ``/aircraft/<name>/{state,wake,autopilot}`` and ``/events``; the scene
-    topics are counted only.
+    ``/aircraft/<name>/{state,wake,autopilot}``, ``/aircraft/<name>/solo``
+    when the run flew a solo run (:mod:`jsbsim_wake.sim.solo`; files without
+    one, and every file written before it, have no such topic) and
+    ``/events``; the scene topics are counted only.
     """
 
     path: Path
@@ -113,6 +116,12 @@ class Run:
         return dict(json.loads(self.metadata.get("solo_reference", "{}")).get(name, {}))
 
     @property
+    def solo_run(self) -> str:
+        """What the run's "against solo" is measured against (the run summary's ``solo`` line);
+        "" in a file that was cut off or written before it was recorded."""
+        return self.status_record.get("solo", "")
+
+    @property
     def user_code(self) -> dict[str, dict[str, Any]]:
         """The aircraft flown by user code (as :attr:`jsbsim_wake.sim.summary.RunSummary.user_code`).
 
@@ -149,7 +158,7 @@ class _Raw:
 
 
 #: The per-aircraft topics the reader decodes (the others, like the fixes, are counted only).
-_DATA_KINDS = (AircraftTopic.STATE, AircraftTopic.WAKE, AircraftTopic.AUTOPILOT)
+_DATA_KINDS = (AircraftTopic.STATE, AircraftTopic.WAKE, AircraftTopic.AUTOPILOT, AircraftTopic.SOLO)
 
 
 def _wanted(topic: str) -> bool:
@@ -231,6 +240,8 @@ def _decode_cdr(topic: str, bodies: list[bytes], names: tuple[str, ...]) -> Colu
     kind = AircraftTopic(topic.rsplit("/", 1)[1])
     if kind is AircraftTopic.STATE:
         return _value_columns(_records(topic, bodies, cdr.state_dtype()), cdr.STATE_VALUES)
+    if kind is AircraftTopic.SOLO:
+        return _value_columns(_records(topic, bodies, cdr.solo_dtype()), cdr.SOLO_VALUES)
     if kind is AircraftTopic.WAKE:
         me = topic.split("/")[2]
         generators = [gen for gen in names if gen != me]
@@ -286,6 +297,8 @@ def _decode(topic: str, bodies: list[bytes], names: tuple[str, ...], encoding: s
     kind = AircraftTopic(topic.rsplit("/", 1)[1])
     if kind is AircraftTopic.STATE:
         return {field_name(c): _numbers(messages, field_name(c)) for c in STATE_COLUMNS}
+    if kind is AircraftTopic.SOLO:
+        return {field_name(c): _numbers(messages, field_name(c)) for c in SOLO_COLUMNS}
     if kind is AircraftTopic.WAKE:
         columns = {"t_s": _numbers(messages, "t_s")}
         columns.update({field_name(c): _numbers(messages, field_name(c)) for c in WAKE_COLUMNS})
@@ -368,8 +381,10 @@ def _build_run(path: Path, raw: _Raw, run_meta: dict[str, str]) -> Run:
         expected += [aircraft_topic(name, AircraftTopic.STATE), aircraft_topic(name, AircraftTopic.WAKE)]
         if k >= 0:
             expected.append(aircraft_topic(name, AircraftTopic.AUTOPILOT))
+    # and a solo run's topics, when the run flew one
+    solo_topics = [aircraft_topic(name, AircraftTopic.SOLO) for name in names]
     columns = {topic: _decode(topic, raw.bodies[topic], names, raw.encodings.get(topic, "json"))
-               for topic in expected if topic in raw.bodies}
+               for topic in expected + solo_topics if topic in raw.bodies}
     # a topic without messages (a run that stopped before its first step, a cut-off file) still has
     # every column, with no rows: readers see an empty run, not a missing key
     for topic in expected:

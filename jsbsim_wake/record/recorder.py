@@ -34,11 +34,14 @@ import json
 import math
 import os
 import re
+import struct
 import subprocess
 import time
 from collections.abc import Callable, Mapping
 from pathlib import Path
 from types import TracebackType
+
+import numpy as np
 
 from jsbsim_wake.errors import InputError, RunFault
 from jsbsim_wake.record.handoff import BackPressure, PipeQueue, Slot, small_frame
@@ -289,6 +292,22 @@ class Recorder:
     def event(self, t_s: float, level: LogLevel, message: str) -> None:
         """Log an event at simulated time ``t_s`` (s) on ``/events``; written with the next block."""
         self._events.append((float(t_s), int(level), str(message)))
+
+    def solo(self, t_s: np.ndarray, thrust_n: np.ndarray, fuel_flow_kg_s: np.ndarray) -> None:
+        """Record the run's solo run (:mod:`jsbsim_wake.sim.solo`) on ``/aircraft/<name>/solo``, before :meth:`finish`.
+
+        Each argument (steps, n_aircraft), one row per step from the run's first,
+        telemetry order: time (s), thrust (N), fuel flow (kg/s).  The rows are
+        decimated as the run's were (every ``record_rate_hz`` step from the
+        first), so the solo messages sit beside the state messages row for row.
+        """
+        values = np.stack([np.asarray(a, dtype=np.float64) for a in (t_s, thrust_n, fuel_flow_kg_s)],
+                          axis=-1)[::self._every]
+        if values.ndim != 3 or values.shape[1:] != (self._shapes[0][0], 3):
+            raise ValueError(f"solo: expected (steps, {self._shapes[0][0]}) arrays, got {values.shape[:2]}")
+        rows = values.shape[0]
+        payload = struct.pack("<II", rows, values.shape[1]) + np.ascontiguousarray(values).tobytes()
+        self._write(small_frame(Frame.SOLO, payload))
 
     def sync(self) -> None:
         """Hand off what is buffered and wait until the writer has put it all in the file."""

@@ -49,7 +49,7 @@ EVENTS_TOPIC = "/events"
 
 #: What the metadata key ``visual_topics`` says (the rate is ``visual_rate_hz``).
 VISUAL_TOPICS_TEXT = ("/tf, /scene and /aircraft/<name>/fix at visual_rate_hz; /scene/aircraft once per second; "
-                      "the data topics (state, wake, autopilot) at record_rate_hz")
+                      "the data topics (state, wake, autopilot, and solo when a solo run was flown) at record_rate_hz")
 
 #: MCAP metadata record names.
 RUN_METADATA_NAME = "jsbsim_wake.run"
@@ -66,6 +66,8 @@ class AircraftTopic(Enum):
     WAKE = "wake"
     AUTOPILOT = "autopilot"
     FIX = "fix"
+    #: the solo run's thrust and fuel flow (jsbsim_wake.sim.solo), written after the run, when one was flown
+    SOLO = "solo"
 
 
 def aircraft_topic(name: str, kind: AircraftTopic) -> str:
@@ -79,6 +81,7 @@ class SchemaName(Enum):
     STATE = "jsbsim_wake.AircraftState"
     WAKE = "jsbsim_wake.AircraftWake"
     AUTOPILOT = "jsbsim_wake.AircraftAutopilot"
+    SOLO = "jsbsim_wake.AircraftSolo"
     FRAME_TRANSFORM = "foxglove.FrameTransform"
     LOCATION_FIX = "foxglove.LocationFix"
     SCENE_UPDATE = "foxglove.SceneUpdate"
@@ -98,6 +101,8 @@ WAKE_COLUMNS: tuple[AC, ...] = (tuple(AC(i) for i in range(AC.WIND_BX_MPS, AC.R_
                                 + tuple(AC(i) for i in range(AC.TURBULENCE_N_MPS, AC.TURBULENCE_R_RAD_S + 1)))
 #: Columns carried by the autopilot topic (after ``t_s``; ``phase`` is an integer field).
 AUTOPILOT_COLUMNS: tuple[AC, ...] = tuple(AC(i) for i in range(AC.CMD_X_M, AC.REL_Z_M + 1))
+#: Columns carried by the solo topic (the solo run's, at the run's recorded steps).
+SOLO_COLUMNS: tuple[AC, ...] = (AC.T_S, AC.THRUST_N, AC.FUEL_FLOW_KG_S)
 #: Per-generator fields inside a wake message's ``generators`` array.
 GENERATOR_COLUMNS: tuple[PAIR, ...] = tuple(PAIR)
 

@@ -23,6 +23,7 @@ import json
 import os
 import queue
 import signal
+import struct
 import sys
 import threading
 from datetime import datetime, timezone
@@ -31,7 +32,7 @@ from typing import Any, BinaryIO
 import numpy as np
 
 from jsbsim_wake import __version__
-from jsbsim_wake.record import blockfmt
+from jsbsim_wake.record import blockfmt, cdr
 from jsbsim_wake.record.channels import log_message, message_encoding, schema_record
 from jsbsim_wake.record.encode import RunLayout
 from jsbsim_wake.record.encode_fast import EncodedBlock, FastBlockEncoder
@@ -42,12 +43,16 @@ from jsbsim_wake.record.topics import (
     LOST_PARENT_REASON,
     RUN_METADATA_NAME,
     STATUS_METADATA_NAME,
+    AircraftTopic,
     SchemaName,
+    aircraft_topic,
 )
 from jsbsim_wake.sim.telemetry import AC, PAIR
 
 #: Frames the writer may hold in memory before the parent has to wait.
 QUEUE_BLOCKS = 128
+#: Solo messages per chunk (the solo topic is written in one go, after the run).
+SOLO_CHUNK_MESSAGES = 4096
 
 
 class McapRun:
@@ -75,6 +80,7 @@ class McapRun:
         self._row_floats = sum(int(np.prod(shape)) for shape in self._shapes)
         self._file = McapFile(stream, library=f"jsbsim-wake {__version__}")
         schema_ids = {s.value: self._file.add_schema(*schema_record(s)) for s in SchemaName}
+        self._schema_ids = schema_ids
         self._channels = {
             topic: self._file.add_channel(topic, message_encoding(SchemaName(schema)), schema_ids[schema])
             for topic, schema in self._layout.topics()
@@ -119,6 +125,43 @@ class McapRun:
         for t_s, level, message in json.loads(payload):
             t_ns = int(round(float(t_s) * 1e9)) + self._layout.start_time_ns
             self._events.append((channel, t_ns, message_record(channel, t_ns, log_message(t_ns, level, message))))
+
+    def write_solo(self, payload: bytes) -> None:
+        """The solo run's rows (Frame.SOLO): one ``/aircraft/<name>/solo`` message per row and aircraft.
+
+        Its channels are declared now (a run without a solo run has none); the
+        messages carry the log times of the run's rows at the same steps.
+        """
+        rows, n = struct.unpack_from("<II", payload)
+        if n != self._layout.n_aircraft:
+            raise ValueError(f"solo: {n} aircraft, the run has {self._layout.n_aircraft}")
+        values = np.frombuffer(payload, dtype=np.float64, count=rows * n * 3,
+                               offset=struct.calcsize("<II")).reshape(rows, n, 3)
+        self._write_chunk(None)          # events first, in their own chunk
+        if rows == 0:
+            return
+        schema = self._schema_ids[SchemaName.SOLO.value]
+        channels = [self._file.add_channel(aircraft_topic(name, AircraftTopic.SOLO),
+                                           message_encoding(SchemaName.SOLO), schema)
+                    for name in self._layout.names]
+        log_ns = np.rint(values[:, 0, 0] * 1e9).astype(np.int64) + self._layout.start_time_ns
+        records = cdr.filled(cdr.solo_dtype(), rows)
+        records["sec"] = log_ns // 1_000_000_000
+        records["nanosec"] = log_ns % 1_000_000_000
+        bodies = [records.copy() for _ in range(n)]
+        for i in range(n):
+            bodies[i]["values"] = values[:, i, :]
+        per_chunk = max(1, SOLO_CHUNK_MESSAGES // n)
+        for start in range(0, rows, per_chunk):
+            stop = min(rows, start + per_chunk)
+            parts = [message_record(channels[i], int(t), bodies[i][k:k + 1].tobytes())
+                     for k, t in zip(range(start, stop), log_ns[start:stop].tolist()) for i in range(n)]
+            sizes = np.array([len(p) for p in parts], dtype=np.int64)
+            self._file.write_chunk(b"".join(parts),
+                                   np.array([channels[i] for _ in range(start, stop) for i in range(n)],
+                                            dtype=np.int64),
+                                   np.repeat(log_ns[start:stop], n),
+                                   np.concatenate(([0], np.cumsum(sizes)[:-1])).astype(np.int64))
 
     def flush(self) -> None:
         self._write_chunk(None)
@@ -214,6 +257,8 @@ def serve(stdin: BinaryIO, reply_fd: int) -> int:
                     run.write_block(payload)
                 elif kind is Frame.EVENTS:
                     run.write_events(payload)
+                elif kind is Frame.SOLO:
+                    run.write_solo(payload)
                 elif kind is Frame.SYNC:
                     run.flush()
                     reply(Reply.SYNCED)
