@@ -40,6 +40,7 @@ from jsbsim_wake.scenario import Scenario, load_scenario
 from jsbsim_wake.sim.loop import StepLoop
 from jsbsim_wake.sim.observation import Observation
 from jsbsim_wake.sim.run_summary import RunOptions
+from jsbsim_wake.sim.solo import SoloMode
 from jsbsim_wake.sim.summary import RunSummary
 from jsbsim_wake.sim.telemetry import AC
 
@@ -63,12 +64,23 @@ class Session:
         :class:`~jsbsim_wake.live.LiveConfig` with ``allow_remote`` is given);
         paces the session at ``speed`` (default 1).
     speed: wall-clock pacing factor (None: as fast as possible).
+    solo: when an episode flies its solo run, the reference of the summary's
+        "against solo" (:class:`~jsbsim_wake.sim.solo.SoloMode` or its value:
+        ``"auto"``, the default, in turbulence only; ``"flown"``; ``"constant"``).
+        The solo run is flown when the episode ends by itself or by
+        :meth:`close` (not on a :meth:`reset` or an exception); an aircraft the
+        caller flew through :meth:`step` flies the built-in autopilot in it.
     """
 
     def __init__(self, scenario: str | os.PathLike[str] | Scenario, *, out: str | os.PathLike[str] | None = None,
                  duration_s: float | None = None, wake: bool = True, record_rate_hz: float | None = None,
-                 mavlink=None, foxglove=None, speed: float | None = None, verbose: bool = False) -> None:
+                 mavlink=None, foxglove=None, speed: float | None = None, verbose: bool = False,
+                 solo: SoloMode | str = SoloMode.AUTO) -> None:
         self.scenario = scenario if isinstance(scenario, Scenario) else load_scenario(os.fspath(scenario))
+        try:
+            solo = SoloMode(solo)
+        except ValueError:
+            raise InputError(f"solo: must be one of {', '.join(m.value for m in SoloMode)}, got {solo!r}") from None
         stream = _mavlink_config(mavlink)
         live = _live_config(foxglove)
         if speed is None and (stream is not None or live is not None):
@@ -80,7 +92,7 @@ class Session:
         self._fdms = FdmPool()
         self._options = RunOptions(duration_s=duration_s, wake=wake, out_path=self._out,
                                    record_rate_hz=record_rate_hz, stream=stream, speed=speed, verbose=verbose,
-                                   live=live, fdm_pool=self._fdms)
+                                   live=live, fdm_pool=self._fdms, solo=solo)
         self.names: tuple[str, ...] = tuple(a.name for a in self.scenario.aircraft)
         self._index = {n: i for i, n in enumerate(self.names)}
         self._episode = 0

@@ -21,6 +21,7 @@ import tomllib
 from jsbsim_wake.scenario import bundled_scenarios, parse_scenario
 from jsbsim_wake.sim.loop import StepLoop
 from jsbsim_wake.sim.run_summary import RunOptions
+from jsbsim_wake.sim.solo import SoloMode
 
 ATM = '[atmosphere]\nwind_ned_mps = [0.0, 0.0, 0.0]\nturbulence = "none"\n'
 SHARED = 'turbulence_field = "shared"\nturbulence_severity = 3\nturbulence_wind_20ft_mps = 15.0\nseed = 1\n'
@@ -37,7 +38,7 @@ class _Timed(StepLoop):
 def one(text: str, seconds: float) -> tuple[float, float, float, float]:
     """(wall us/step, cpu us/step, real-time factor, field build s) of ``seconds`` of stepping."""
     sc = parse_scenario(tomllib.loads(text), name="bench", source_text=text)
-    loop = _Timed(sc, RunOptions(duration_s=seconds + 1.0))
+    loop = _Timed(sc, RunOptions(duration_s=seconds + 1.0, solo=SoloMode.CONSTANT))   # the loop alone
     loop.build_s = 0.0
     assert loop.start(), loop.reason
     for _ in range(120):                    # warm up: one simulated second

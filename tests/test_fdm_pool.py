@@ -59,7 +59,8 @@ def test_a_reused_fdm_flies_exactly_like_a_fresh_one(name, first, other):
     assert ok
     again, ok = _fly(_scenario(name, 6.0, **first), pool)
     assert ok
-    assert pool.loaded == 2 and pool.reused == 4        # two aircraft loaded once, flown three times
+    # two aircraft loaded once, flown three times; the turbulent run's solo run flies them once more
+    assert pool.loaded == 2 and pool.reused == (6 if "atmosphere" in other else 4)
     assert again.shape == fresh.shape
     assert np.array_equal(again, fresh, equal_nan=True), np.nanmax(np.abs(again - fresh))
 

@@ -255,7 +255,7 @@ def recorded_statistics(spectrum: str = "von_karman", seeds: int = 4, seconds: f
     with tempfile.TemporaryDirectory() as tmp:
         path = Path(tmp) / "refueling-shared.toml"
         path.write_text(text)
-        with Session(path, out=None, duration_s=seconds) as s:
+        with Session(path, out=None, duration_s=seconds, solo="constant") as s:   # no solo runs: spectra only
             for seed in range(seeds):
                 obs = s.reset(seed=seed)
                 rows = {name: [] for name in obs}

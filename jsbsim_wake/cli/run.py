@@ -81,6 +81,7 @@ def _run(args: argparse.Namespace, scenario, made: list[Path]) -> int:
     from jsbsim_wake.cli.mavlink_args import mavlink_config
     from jsbsim_wake.outputs import check_file
     from jsbsim_wake.sim.run import RunOptions, Runner, default_out_path
+    from jsbsim_wake.sim.solo import SoloMode
 
     stream = mavlink_config(args)
     live = foxglove_config(args)
@@ -98,6 +99,7 @@ def _run(args: argparse.Namespace, scenario, made: list[Path]) -> int:
             made.append(out.parent)
     options = RunOptions(duration_s=args.duration, wake=not args.no_wake, out_path=out,
                          record_rate_hz=args.record_rate, visual_rate_hz=args.visual_rate,
+                         solo=SoloMode(args.solo),
                          writer_factory=getattr(args, "writer_factory", None), stream=stream, speed=speed,
                          verbose=args.verbose, live=live, before_build=getattr(args, "before_build", None))
     runner = Runner(scenario, options)
@@ -144,6 +146,10 @@ def register(sub: argparse._SubParsersAction) -> None:
                    help="rate of the Foxglove visual topics /tf, /scene, /aircraft/NAME/fix (default 30; "
                         "must divide the step rate); the data topics stay at the recording rate")
     p.add_argument("--no-wake", action="store_true", help="switch the wake coupling off")
+    p.add_argument("--solo", choices=("auto", "flown", "constant"), default="auto",
+                   help="the reference of 'against solo': the run flown again with the wake off through the "
+                        "same air ('flown'; 'auto', the default: in turbulence only), or the solo state one "
+                        "step after the trim ('constant', biased in turbulence)"),
     p.add_argument("--speed", type=float, metavar="X", help="pace to X times the wall clock "
                    "(default: as fast as possible; 1 when streaming MAVLink or serving Foxglove)")
     p.add_argument("--quiet", action="store_true",

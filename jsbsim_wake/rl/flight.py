@@ -32,6 +32,7 @@ from jsbsim_wake.session import Session
 from jsbsim_wake.control.layout import CTL
 from jsbsim_wake.sim.observation import N_CTRL
 from jsbsim_wake.sim.loop import StepLoop
+from jsbsim_wake.sim.solo import SoloMode
 from jsbsim_wake.sim.telemetry import AC
 
 _REL_V = slice(OBS.REL_VX_MPS, OBS.REL_VZ_MPS + 1)
@@ -77,8 +78,9 @@ class Flight:
                  wake: bool = True, record_rate_hz: float | None = None) -> None:
         if not isinstance(residual, bool):
             raise InputError(f"residual: must be true or false, got {residual!r}")
+        # an environment reports nothing against solo: no solo run after an episode
         self.session = Session(scenario, out=out, duration_s=duration_s, wake=wake,
-                               record_rate_hz=record_rate_hz)
+                               record_rate_hz=record_rate_hz, solo=SoloMode.CONSTANT)
         sc = self.scenario = self.session.scenario
         trailers = [a.name for a in sc.aircraft if a.role is Role.TRAILER]
         if agents is None:

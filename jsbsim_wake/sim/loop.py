@@ -33,7 +33,7 @@ import math
 import time
 import traceback
 from datetime import datetime, timezone
-from collections.abc import Callable, Mapping
+from collections.abc import Callable, Mapping, Sequence
 from dataclasses import replace
 from pathlib import Path
 
@@ -59,7 +59,7 @@ from jsbsim_wake.sim.live_params import LiveParameters
 from jsbsim_wake.sim.observation import N_CTRL, Observation
 from jsbsim_wake.metrics.history import History
 from jsbsim_wake.sim.run_summary import RunOptions, model_text
-from jsbsim_wake.sim.solo import measure_solo_reference
+from jsbsim_wake.sim.solo import SoloRun, flies_solo_run, fly_solo_run, measure_solo_reference
 from jsbsim_wake.sim.summary import RunSummary, summarise
 from jsbsim_wake.sim.script import ScriptTables, TrailerScript
 from jsbsim_wake.sim.step_kernel import SENSE, control_step, sense_straight, sense_straight_turbulent
@@ -75,9 +75,27 @@ class StepLoop:
     """One episode of one scenario, stepped by whoever drives it (see the module docstring)."""
 
     def __init__(self, scenario: Scenario, options: RunOptions = RunOptions(), *,
-                 writer=None) -> None:
+                 writer=None, shared_turbulence=None,
+                 replay: Mapping[int, Sequence[ParamChange]] | None = None) -> None:
+        """``writer``: the recorder's writer process, started earlier.  ``shared_turbulence`` and
+        ``replay`` are the solo run's (:func:`~jsbsim_wake.sim.solo.fly_solo_run`): the run's
+        :class:`~jsbsim_wake.sim.turbulence_bridge.TurbulenceBridge`, flown again instead of
+        generating the field, and the ground station's parameter changes by step."""
         self.scenario = scenario
         self.options = options
+        #: whether this run flies its solo run when it stops (RunOptions.solo, jsbsim_wake.sim.solo)
+        self.flies_solo_run = flies_solo_run(options.solo, scenario)
+        # the solo run reuses the run's FDMs through a pool: the run's own, else one of this loop's
+        self._pool = options.fdm_pool
+        if self._pool is None and self.flies_solo_run:
+            from jsbsim_wake.jsbsim_io.pool import FdmPool
+            self._pool = FdmPool()
+        self._given_turbulence = shared_turbulence
+        self._replay = dict(replay) if replay else None
+        #: the ground station's parameter changes applied, by step (the solo run replays them)
+        self.live_changes: dict[int, list[ParamChange]] = {}
+        #: the solo run, once flown (None: not flown, the constant reference applies)
+        self.solo_run: SoloRun | None = None
         self.duration_s = options.duration_s if options.duration_s is not None else scenario.duration_s
         # library errors name the API's arguments; the command line maps them to its flags
         if not (self.duration_s > 0):
@@ -169,7 +187,7 @@ class StepLoop:
     # --------------------------------------------------------------- set-up
     def _build(self) -> None:
         sc = self.scenario
-        pool = self.options.fdm_pool
+        pool = self._pool
         by_name = {a.name: a for a in sc.aircraft}
         lead = next(a for a in sc.aircraft if a.role is Role.LEADER)
         alt0 = lead.altitude_m if lead.altitude_m is not None else sc.origin_alt_m
@@ -255,6 +273,7 @@ class StepLoop:
                 extra={"dt_s": repr(sc.dt_s), "wake": "on" if opts.wake else "off",
                        "user_controllers": json.dumps({a.name: a.controller for a in sc.aircraft
                                                        if a.controller is not None}),
+                       "solo": "flown" if self.flies_solo_run else "constant",
                        **sysids_metadata(tel.names, self.sysids),
                        **(self.turbulence.metadata() if self.turbulence is not None
                           else {"turbulence_field": sc.atmosphere.turbulence_field.value})})
@@ -356,7 +375,7 @@ class StepLoop:
         them out again; otherwise an interrupted run's FDMs are dropped like a faulted one's.
         """
         if not self.done:
-            self._stop(reason, False, fdms_reusable=fdms_reusable)
+            self._stop(reason, False, fdms_reusable=fdms_reusable, solo=False)
 
     def finish(self) -> RunSummary:
         """Stop (if still running: "stopped by the caller") and return the summary."""
@@ -399,7 +418,7 @@ class StepLoop:
                 self.traceback = "".join(traceback.format_exception(exc.__cause__))
             self._stop(str(exc), False)
         except KeyboardInterrupt:
-            self._stop("interrupted", False)
+            self._stop("interrupted", False, solo=False)
             raise
         except Exception as exc:  # a crash inside one FDM: stop cleanly, keep the record
             self.traceback = "".join(traceback.format_exception(exc))
@@ -412,6 +431,8 @@ class StepLoop:
         config = sc.atmosphere.shared_turbulence()
         if config is None:
             return None
+        if self._given_turbulence is not None:      # the solo run: the run's own field, flown again
+            return self._given_turbulence.restarted()
         from jsbsim_wake.physics.turbulence.shared import SharedTurbulence
         from jsbsim_wake.sim.turbulence_bridge import TurbulenceBridge
         lead = sc.aircraft[self.lead_index]
@@ -516,6 +537,9 @@ class StepLoop:
             self._stream.update(tel)
             for change in self._stream.take_changes():
                 self._apply_live_change(change, t)
+        if self._replay is not None and self.steps in self._replay:
+            for change in self._replay[self.steps]:
+                self.live_parameters.apply(change, t)
         if self._live is not None:
             self._live.update(tel)
         self.history.append(tel.aircraft)
@@ -537,6 +561,7 @@ class StepLoop:
     def _apply_live_change(self, change: ParamChange, t: float) -> None:
         """A ground station's validated PARAM_SET: edit the script from the next step on, record it."""
         text = self.live_parameters.apply(change, t)
+        self.live_changes.setdefault(self.steps, []).append(change)
         if self._recorder is not None:
             self._recorder.event(t, LogLevel.INFO, text)
 
@@ -569,25 +594,23 @@ class StepLoop:
                                    f"(limit {limits.max_separation_m:.0f} m)", t)
 
     # ------------------------------------------------------------------ stop
-    def _stop(self, reason: str, ok: bool, fdms_reusable: bool = False) -> None:
-        """Finish the outputs and make the summary (once)."""
+    def _stop(self, reason: str, ok: bool, fdms_reusable: bool = False, solo: bool = True) -> None:
+        """Finish the outputs, fly the solo run (``solo``: unless the caller interrupted) and make the summary (once).
+
+        The ground stations and the live view end with the run; the solo run
+        (:mod:`jsbsim_wake.sim.solo`) is flown after them, on the run's FDMs
+        given back to the pool, and before the recording is finished, which
+        carries its thrust and fuel flow (``/aircraft/<name>/solo``).
+        """
         if self.done:
             return
         self.done = True
+        wall_time_s = time.perf_counter() - self._wall0     # the run's own stepping, without its solo run
         dt = self.scenario.dt_s
         t_end = max(0, self.history.n - 1) * dt
         if self._writer is not None:       # never used (the run stopped before recording)
             self._writer.close()
             self._writer = None
-        recorded = None
-        if self._recorder is not None:
-            try:
-                self._recorder.event(t_end, LogLevel.INFO if ok else LogLevel.ERROR, f"run stopped: {reason}")
-                self._recorder.finish(reason, status={"steps": str(self.steps),
-                                                      "user_steps": json.dumps(self.user_code())})
-                recorded = self.options.out_path
-            except WakeError as exc:       # the recording failed late: say so, the run is not ok
-                reason, ok = (f"{reason}; {exc}" if not ok else str(exc)), False
         if self._stream is not None:
             self._stream.announce(None, f"run stopped: {reason}", LogLevel.INFO if ok else LogLevel.ERROR)
             self._stream.close()
@@ -599,16 +622,61 @@ class StepLoop:
         elif self._live_process is not None:
             self._live_process.close()
         self.reason, self.ok = reason, ok
-        pool = self.options.fdm_pool
-        if pool is not None:      # a clean run's FDMs fly again; a faulted run's are dropped
+        pool = self._pool
+        if pool is not None:      # a clean run's FDMs fly again (its solo run first); a faulted run's are dropped
             for v in self.sim.vehicles:
                 (pool.release if ok or fdms_reusable else pool.discard)(v.model)
+        if solo and self.flies_solo_run and self.history.n:
+            self.solo_run = self._fly_solo_run()
+        recorded = None
+        if self._recorder is not None:
+            try:
+                if self.solo_run is not None and self.solo_run.steps:
+                    h = self.solo_run.history
+                    self._recorder.solo(h.data[:, :, h.columns.index(AC.T_S)],
+                                        h.data[:, :, h.columns.index(AC.THRUST_N)],
+                                        h.data[:, :, h.columns.index(AC.FUEL_FLOW_KG_S)])
+                self._recorder.event(t_end, LogLevel.INFO if ok else LogLevel.ERROR, f"run stopped: {reason}")
+                self._recorder.finish(reason, status={"steps": str(self.steps),
+                                                      "user_steps": json.dumps(self.user_code()),
+                                                      "solo": self.solo_text()})
+                recorded = self.options.out_path
+            except WakeError as exc:       # the recording failed late: say so, the run is not ok
+                reason, ok = (f"{reason}; {exc}" if not ok else str(exc)), False
+        self.reason, self.ok = reason, ok
         self.summary = summarise(
-            scenario=self.scenario.name, reason=reason, ok=ok, wall_time_s=time.perf_counter() - self._wall0,
+            scenario=self.scenario.name, reason=reason, ok=ok, wall_time_s=wall_time_s,
             dt_s=dt, history=self.history, names=self.sim.telemetry.names, solo=getattr(self, "solo", {}),
+            solo_history=self.solo_history, solo_text=self.solo_text(),
             phase_names={n: s.phase_names for n, s in self.trailer_scripts.items()}, out_path=recorded,
             backpressure=self._recorder.backpressure if self._recorder is not None else None, live=live,
             user_code=self.user_code(), traceback=self.traceback)
+
+    def _fly_solo_run(self) -> SoloRun:
+        """The solo run over the steps this run flew (the run itself when it is one: wake off, no caller)."""
+        steps = self.history.n
+        if not self.options.wake and not any(self.caller_steps):
+            # wake off and every aircraft flown by the scenario's own autopilots or controllers: flying it
+            # again (deterministic, same seed, same air) would give these very steps
+            return SoloRun(self.history, steps, self.reason, self.ok, 0.0, same_run=True)
+        return fly_solo_run(self.scenario, replace(self.options, fdm_pool=self._pool), steps,
+                            turbulence=self.turbulence, changes=self.live_changes)
+
+    @property
+    def solo_history(self) -> History | None:
+        """The solo run's full-rate history (one entry per step it flew), None when none was flown."""
+        return self.solo_run.history if self.solo_run is not None and self.solo_run.steps else None
+
+    def solo_text(self) -> str:
+        """What the run's "against solo" is measured against, one line (the summary's and the recording's)."""
+        if self.solo_run is not None:
+            return self.solo_run.text()
+        if self.flies_solo_run:
+            return ("constant (one step after the trim, wake off): the solo run was not flown "
+                    f"({'no steps' if not self.history.n else self.reason})")
+        if self.scenario.atmosphere.jsbsim_turbulence is not Turbulence.NONE or self.turbulence is not None:
+            return "constant (one step after the trim, wake off): biased in turbulence (solo = constant)"
+        return "constant (one step after the trim, wake off; calm air)"
 
     def user_code(self) -> dict[str, dict[str, object]]:
         """The aircraft flown by user code: name -> its scenario ``controller`` (or None) and the steps

@@ -63,6 +63,11 @@ class Runner:
         """Every aircraft's solo reference, by name (after the trim)."""
         return getattr(self.loop, "solo", {})
 
+    @property
+    def solo_history(self):
+        """The solo run's full-rate history once flown (:mod:`jsbsim_wake.sim.solo`), else None."""
+        return self.loop.solo_history
+
     def run(self, progress: Callable[[float, float], None] | None = None) -> RunSummary:
         """Fly to the end; ``progress(t_s, duration_s)`` is called every few steps."""
         return self.loop.run(progress)

@@ -12,6 +12,7 @@ from pathlib import Path
 
 from jsbsim_wake.record.process import WriterFactory
 from jsbsim_wake.scenario import Scenario
+from jsbsim_wake.sim.solo import SoloMode
 from jsbsim_wake.sim.telemetry import AC
 
 
@@ -35,6 +36,9 @@ class RunOptions:
     #: which need the trim, included), before the kernels compile (the command line's first-run notice:
     #: bad input is then still one line)
     before_build: Callable[[], None] | None = None
+    #: when the run flies its solo run, the reference of "against solo" (jsbsim_wake.sim.solo): AUTO in
+    #: turbulence only; the RL environments use CONSTANT (they report nothing against solo)
+    solo: SoloMode = SoloMode.AUTO
 
 
 def model_text(sc: Scenario, opts: RunOptions) -> str:

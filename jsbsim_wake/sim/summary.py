@@ -37,6 +37,8 @@ class RunSummary:
     #: "controller_steps": steps its controller flew, "caller_steps": steps the caller flew (Session.step)}
     user_code: dict[str, dict[str, object]] = field(default_factory=dict)
     traceback: str | None = None        #: of the exception that stopped the run (a controller's), if any
+    #: what "against solo" is measured against (the solo run, or the constant reference), one line
+    solo: str = ""
 
     def _value(self, x: float, fmt: str, unit: str) -> str:
         if math.isfinite(x):
@@ -56,8 +58,10 @@ class RunSummary:
                  f"peak |W_eff|    {self._value(self.peak_wake_wind_mps, '.3f', 'm/s')}",
                  f"peak |p_eff|    {self._value(self.peak_p_eff_rad_s, '.3f', 'rad/s')}"]
         lines += [f"flown by user   {line}" for line in user_code_lines(self.user_code, self.steps)]
+        if self.solo:
+            lines.append(f"solo            {self.solo}")
         if self.phases:
-            lines.append("per phase (thrust and fuel flow: change of the mean against solo)")
+            lines.append("per phase (thrust and fuel flow: change of the mean against solo, ± one standard error)")
             lines += ["  " + line for line in format_table(self.phases)]
         if self.out_path is not None:
             lines.append(f"recorded        {self.out_path}")
@@ -100,11 +104,16 @@ def _finite_max(values: Sequence[float]) -> float:
 def summarise(*, scenario: str, reason: str, ok: bool, wall_time_s: float, dt_s: float,
               history: History, names: Sequence[str], solo: Mapping[str, SoloReference],
               phase_names: Mapping[str, Sequence[str]], out_path: Path | None,
+              solo_history: History | None = None, solo_text: str = "",
               backpressure: BackPressure | None = None, live: object | None = None,
               user_code: Mapping[str, Mapping[str, object]] | None = None,
               traceback: str | None = None) -> RunSummary:
-    """The :class:`RunSummary` of a run whose steps are in ``history`` (one entry per step)."""
-    phases = {name: phase_table(history.series(i), solo.get(name), phase_names.get(name, ()), dt_s)
+    """The :class:`RunSummary` of a run whose steps are in ``history`` (one entry per step).
+
+    solo: the constant references; solo_history: the solo run's history, the
+    reference when given; solo_text: what the reference is, one line.
+    """
+    phases = {name: phase_table(history.series(i, solo_history), solo.get(name), phase_names.get(name, ()), dt_s)
               for i, name in enumerate(names)} if history.n else {}
     rows = [r for table in phases.values() for r in table]
     return RunSummary(
@@ -114,7 +123,7 @@ def summarise(*, scenario: str, reason: str, ok: bool, wall_time_s: float, dt_s:
         peak_wake_wind_mps=_finite_max([r.peak_wind_mps for r in rows]),
         peak_p_eff_rad_s=_finite_max([r.peak_p_eff_rad_s for r in rows]),
         phases=phases, out_path=out_path, backpressure=backpressure, live=live,
-        user_code={k: dict(v) for k, v in (user_code or {}).items()}, traceback=traceback)
+        user_code={k: dict(v) for k, v in (user_code or {}).items()}, traceback=traceback, solo=solo_text)
 
 
 __all__ = ["RunSummary", "summarise"]

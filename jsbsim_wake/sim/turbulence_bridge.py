@@ -25,13 +25,16 @@ degree, but it costs two 3x3 products per aircraft.
 
 from __future__ import annotations
 
+from dataclasses import replace
+
 import numpy as np
 from numba import njit
 
 from jsbsim_wake.physics.frames import R_b_from_ned_into, matmul3_into, matmul3_T_into
 from jsbsim_wake.physics.geodesy import R_ned_from_ecef_into
 from jsbsim_wake.physics.turbulence.design import LEVEL
-from jsbsim_wake.physics.turbulence.sample import TurbulenceOut, turbulence_step
+from jsbsim_wake.physics.turbulence.sample import (TurbulenceOut, new_step_work, new_tile_cache,
+                                                   turbulence_step)
 from jsbsim_wake.physics.turbulence.shared import SharedTurbulence
 from jsbsim_wake.sim.telemetry import AC
 from jsbsim_wake.units import FT_PER_M
@@ -43,6 +46,7 @@ class TurbulenceBridge:
     def __init__(self, shared: SharedTurbulence, R_ned0_from_ecef: np.ndarray) -> None:
         n = shared.n_aircraft
         self.shared = shared
+        self.R_ned0_from_ecef = np.array(R_ned0_from_ecef, dtype=float)
         self.positions_ned_m = np.zeros((n, 3))
         self.R_b_from_ned0 = np.zeros((n, 3, 3))
         self.R_ned_from_ned0 = np.zeros((n, 3, 3))
@@ -53,6 +57,18 @@ class TurbulenceBridge:
         self.args = (*head, shared.dt_s, *tail, np.ascontiguousarray(R_ned0_from_ecef, dtype=float),
                      self.positions_ned_m, self.R_b_from_ned0, self.R_ned_from_ned0, self.airspeed_mps,
                      np.zeros((2, 3, 3)), self.out)
+
+    def restarted(self) -> "TurbulenceBridge":
+        """A bridge over the same generated field, its filters and caches as a new build leaves them.
+
+        The solo run (:mod:`jsbsim_wake.sim.solo`) flies through the run's own field
+        without generating it again: the field's values are shared, read only.
+        """
+        s = self.shared
+        levels = s.field.design.n_levels
+        fresh = replace(s, p_state=np.zeros_like(s.p_state), state=np.zeros_like(s.state),
+                        tile_cache=new_tile_cache(levels), work=new_step_work(levels))
+        return TurbulenceBridge(fresh, self.R_ned0_from_ecef)
 
     def metadata(self) -> dict[str, str]:
         """What produced the field, for the run file's metadata (``turbulence_*`` keys, text)."""
