@@ -31,6 +31,7 @@ from typing import Any
 
 from jsbsim_wake.errors import InputError
 from jsbsim_wake.sweep.cluster import DEFAULT_WORKER_WAIT_S
+from jsbsim_wake.sweep.metrics import metric_columns
 from jsbsim_wake.sweep.spec import RESERVED_COLUMNS, Keep, RunSpec, SweepSpec
 from jsbsim_wake.sweep.table import Journal, build_columns, write_tables
 from jsbsim_wake.sweep.tasks import Batch, BatchResult, Row, Status, execute
@@ -104,7 +105,8 @@ def _failed_rows(batch: Batch, error: str) -> list[Row]:
     rows = []
     for run in batch.runs:
         rows.append({"run": run.index, "key": run.key, **run.param_dict(),
-                     **{m: float("nan") for m in (batch.static_metrics or [m.name for m in batch.metrics])},
+                     **{m: float("nan") for m in (batch.static_metrics
+                                                  or [c for m in batch.metrics for c in metric_columns(m)])},
                      "status": Status.FAILED.value, "reason": "", "error": error,
                      "sim_time_s": float("nan"), "wall_time_s": float("nan"), "mcap": ""})
     return rows

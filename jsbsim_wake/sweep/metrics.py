@@ -18,7 +18,8 @@ Kinds (units in the name):
 ``fraction_outside``        fraction of samples with |error| > ``threshold_m`` (trailers)
 ``exceeds``                 1.0 when max |error| > ``threshold_m``, else 0.0; its mean over
                             the runs is the probability of exceedance (trailers)
-``thrust_change_pct``       mean thrust over the window against the solo reference, %
+``thrust_change_pct``       mean thrust over the window against the solo reference, %; with a
+                            second column ``<name>_pm``, its ± (one standard error, %)
 ``fuel_flow_change_pct``    the same for fuel flow (NaN for models without fuel flow)
 ``peak_p_eff_rad_s``        max |p_eff| (the air's effective roll rate), rad/s
 ``max_abs_roll_rad``        max |phi|, rad
@@ -28,9 +29,10 @@ Kinds (units in the name):
                             name of a :class:`~jsbsim_wake.sim.telemetry.AC` member,
                             e.g. ``"phi_rad"``, ``"p_eff_rad_s"``)
 
-The solo reference of the change metrics is the aircraft's thrust (fuel flow)
-in a settled solo state, the first step after the trim flown with the wake off
-(:mod:`jsbsim_wake.sim.solo`).
+The solo reference of the change metrics is the run's solo run when it flew
+one (in turbulence, by default: the same scenario, seed and air with the wake
+off, :mod:`jsbsim_wake.sim.solo`), else the aircraft's thrust (fuel flow) in a
+settled solo state, the first step after the trim flown with the wake off.
 """
 
 from __future__ import annotations
@@ -42,7 +44,7 @@ from enum import Enum
 import numpy as np
 
 from jsbsim_wake.metrics.history import History
-from jsbsim_wake.metrics.solo import SoloReference, window_stats
+from jsbsim_wake.metrics.solo import SoloReference, window_changes, window_stats
 from jsbsim_wake.sim.telemetry import AC
 
 
@@ -76,6 +78,11 @@ class MetricKind(str, Enum):
     def needs_column(self) -> bool:
         return self in _STAT_KINDS
 
+    @property
+    def against_solo(self) -> bool:
+        """A change against solo: it has a ``<name>_pm`` column and needs the solo reference."""
+        return self in (MetricKind.THRUST_CHANGE_PCT, MetricKind.FUEL_FLOW_CHANGE_PCT)
+
 
 _POSITION_KINDS = (MetricKind.STATION_KEEPING_RMS_M, MetricKind.MAX_POSITION_ERROR_M,
                    MetricKind.FRACTION_OUTSIDE, MetricKind.EXCEEDS)
@@ -105,6 +112,15 @@ class MetricSpec:
     column: AC | None = None        #: for the statistic kinds
 
 
+#: Suffix of the column holding a change metric's ± (one standard error, %).
+PM_SUFFIX = "_pm"
+
+
+def metric_columns(spec: MetricSpec) -> tuple[str, ...]:
+    """The results-table columns of one metric: its name, and ``<name>_pm`` for a change against solo."""
+    return (spec.name, spec.name + PM_SUFFIX) if spec.kind.against_solo else (spec.name,)
+
+
 def history_columns(specs: "tuple[MetricSpec, ...] | list[MetricSpec]") -> tuple[AC, ...]:
     """The telemetry columns the statistics of ``specs`` need beyond the history's own."""
     cols = [_FIXED_COLUMN[m.kind][0] if m.kind in _FIXED_COLUMN else m.column for m in specs]
@@ -117,8 +133,9 @@ class Samples:
 
     history: the runner's full-rate :class:`~jsbsim_wake.metrics.history.History`;
     names: aircraft names in row order; phase_names: per trailer, the names that
-    index its ``PHASE`` column; solo: per aircraft, its solo reference;
-    dt_s: the step, s.
+    index its ``PHASE`` column; solo: per aircraft, its constant solo reference;
+    dt_s: the step, s; solo_history: the solo run's history, the reference of the
+    change metrics when the run flew one.
     """
 
     history: History
@@ -126,6 +143,7 @@ class Samples:
     phase_names: dict[str, tuple[str, ...]]
     solo: dict[str, SoloReference]
     dt_s: float
+    solo_history: History | None = None
 
 
 def _window(spec: MetricSpec, s: Samples, i: int) -> np.ndarray:
@@ -157,6 +175,22 @@ def _stat(kind: MetricKind, x: np.ndarray) -> float:
     return float(x.std())
 
 
+def evaluate_columns(spec: MetricSpec, s: Samples) -> dict[str, float]:
+    """The metric's columns (:func:`metric_columns`): its value and, for a change against solo, its ±."""
+    if not spec.kind.against_solo:
+        return {spec.name: evaluate(spec, s)}
+    value, pm = math.nan, math.nan
+    if s.history.n and spec.aircraft in s.names:
+        i = s.names.index(spec.aircraft)
+        mask = _window(spec, s, i)
+        if mask.any():
+            thrust, fuel, _ = window_changes(s.history.series(i, s.solo_history), mask,
+                                             s.solo.get(spec.aircraft), s.dt_s)
+            change = thrust if spec.kind is MetricKind.THRUST_CHANGE_PCT else fuel
+            value, pm = change.change_pct, change.pm_pct
+    return {spec.name: value, spec.name + PM_SUFFIX: pm}
+
+
 def evaluate(spec: MetricSpec, s: Samples) -> float:
     """The value of one metric over its window (NaN when the window is empty)."""
     if s.history.n == 0 or spec.aircraft not in s.names:
@@ -166,7 +200,7 @@ def evaluate(spec: MetricSpec, s: Samples) -> float:
     if not mask.any():
         return math.nan
     kind = spec.kind
-    series = s.history.series(i)
+    series = s.history.series(i, s.solo_history)
     if kind is MetricKind.STATION_KEEPING_RMS_M:
         return window_stats(series, mask, None, s.dt_s).position_rms_m
     if kind.needs_trailer:

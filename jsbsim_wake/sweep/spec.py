@@ -8,6 +8,9 @@ A sweep file names what to vary and what to measure::
     scenario = "formation"        # dynamic: bundled scenario name, or a path relative to this file
     keep = "metrics"              # "metrics" (default) or "mcap" (also each run's recording)
     record_rate_hz = 20.0         # mcap only: decimate the recordings (default: every step)
+    solo = "auto"                 # dynamic: when a run flies its solo run (jsbsim_wake.sim.solo):
+                                  # "auto" (default) in turbulence when a change-against-solo metric
+                                  # or keep = "mcap" needs it; "flown" always; "constant" never
     batch = 1                     # runs per parallel task (default 1 dynamic, 250 static)
 
     [set]                         # parameters applied to every run, before the varied ones
@@ -64,7 +67,8 @@ import numpy as np
 from jsbsim_wake import validation as v
 from jsbsim_wake.errors import InputError
 from jsbsim_wake.scenario import load_scenario, parse_scenario
-from jsbsim_wake.sweep.metrics import MetricKind, MetricSpec, telemetry_column
+from jsbsim_wake.sim.solo import SoloMode
+from jsbsim_wake.sweep.metrics import MetricKind, MetricSpec, metric_columns, telemetry_column
 from jsbsim_wake.sweep.params import STATIC_PARAMETERS, apply_parameter
 from jsbsim_wake.sweep.static import DEFAULT_STATIC_BASE, STATIC_METRICS, static_point
 from jsbsim_wake.tomlfile import bundled, read_named_toml
@@ -76,7 +80,7 @@ if TYPE_CHECKING:   # the models module imports jsbsim; static sweeps do without
 FORMAT_VERSION = 1
 DEFAULT_STATIC_BATCH = 250
 
-_TOP = ("name", "description", "kind", "scenario", "keep", "record_rate_hz", "batch", "set",
+_TOP = ("name", "description", "kind", "scenario", "keep", "record_rate_hz", "batch", "solo", "set",
         "static", "grid", "cases", "random", "metrics", "plots")
 _METRIC = ("name", "kind", "aircraft", "phase", "after_s", "before_s", "threshold_m", "column")
 _PLOT = ("x", "y", "value", "file", "title")
@@ -138,6 +142,8 @@ class DynamicRun:
     duration_s: float | None
     wake_coupling: bool
     models: ModelFiles | None = None     #: the user's / project's model folders the run needs
+    #: RunOptions.solo of the run (the sweep's ``solo``, resolved against its metrics)
+    solo: SoloMode = SoloMode.AUTO
 
 
 @dataclass(frozen=True)
@@ -160,9 +166,10 @@ class SweepSpec:
 
     @property
     def metric_names(self) -> tuple[str, ...]:
+        """The metric columns of the results table (a change against solo has a ``<name>_pm`` column too)."""
         if self.kind is SweepKind.STATIC:
             return self.static_metrics
-        return tuple(m.name for m in self.metrics)
+        return tuple(c for m in self.metrics for c in metric_columns(m))
 
 
 # ------------------------------------------------------------------------ helpers
@@ -455,6 +462,8 @@ def parse_sweep(doc: Any, *, name: str, source_text: str = "", source_path: str 
             raise InputError("scenario: not used by a static sweep")
         if keep is Keep.MCAP:
             raise InputError('keep: a static sweep has no recordings (use "metrics")')
+        if "solo" in d:
+            raise InputError("solo: only for a dynamic sweep (a static one has no runs to fly solo)")
         base = dict(DEFAULT_STATIC_BASE)
         static_table = v.mapping(d.get("static", {}), "static")
         for section, table in (("static", static_table), ("set", fixed)):
@@ -493,9 +502,10 @@ def parse_sweep(doc: Any, *, name: str, source_text: str = "", source_path: str 
         base_scenario = _check_scenario(base_doc, scenario_name, "set", scenario_path)
         metrics = _dynamic_metrics(d.get("metrics"), base_scenario)
         static_metrics = ()
+        solo = _solo_mode(v.enum(d.get("solo", SoloMode.AUTO.value), "solo", SoloMode), metrics, keep)
         fingerprint = _sha(_canonical({"v": FORMAT_VERSION, "kind": kind.value, "base": base_doc,
                                        "options": base_options, "keep": keep.value,
-                                       "record_rate_hz": rate,
+                                       "record_rate_hz": rate, "solo": solo.value,
                                        "metrics": [_metric_json(m) for m in metrics]}))
         # each (parameter, value) alone first, so that an error names its place in the file
         checked: set[tuple[str, str]] = set()
@@ -517,17 +527,19 @@ def parse_sweep(doc: Any, *, name: str, source_text: str = "", source_path: str 
                 raise InputError(f"run {i}: {exc}") from None
             params = {pname: value for pname, value, _ in run}
             payload = DynamicRun(doc, scenario_name, options["duration_s"], options["wake_coupling"],
-                                 models)
+                                 models, solo)
             key = run_key(fingerprint, params, None if models is None else models.digest)
             runs.append(RunSpec(i, key, tuple(params.items()), payload))
 
-    metric_names = static_metrics if kind is SweepKind.STATIC else tuple(m.name for m in metrics)
+    metric_names = (tuple((i, n) for i, n in enumerate(static_metrics)) if kind is SweepKind.STATIC
+                     else tuple((i, c) for i, m in enumerate(metrics) for c in metric_columns(m)))
     columns = [*RESERVED_COLUMNS, *parameters]
-    for i, mname in enumerate(metric_names):
+    for i, mname in metric_names:
         if mname in columns:
             raise InputError(f"metrics[{i}].name: column {mname!r} is already used; "
                              "give each metric a distinct name")
         columns.append(mname)
+    metric_names = tuple(n for _, n in metric_names)
     for pname in parameters:
         if pname in RESERVED_COLUMNS:
             raise InputError(f"{pname}: reserved column name")
@@ -539,6 +551,15 @@ def parse_sweep(doc: Any, *, name: str, source_text: str = "", source_path: str 
         parameters=parameters, metrics=metrics, static_metrics=static_metrics, plots=plots,
         runs=tuple(runs), fingerprint=fingerprint, source_text=source_text,
         source_path=source_path)
+
+
+def _solo_mode(mode: SoloMode, metrics: tuple[MetricSpec, ...], keep: Keep) -> SoloMode:
+    """The runs' ``RunOptions.solo``: "auto" flies the solo run (in turbulence) only for what reads it,
+    a change-against-solo metric or a kept recording (``inspect`` reports against solo); it costs
+    as much as the run."""
+    if mode is SoloMode.AUTO and keep is not Keep.MCAP and not any(m.kind.against_solo for m in metrics):
+        return SoloMode.CONSTANT
+    return mode
 
 
 def _metric_json(m: MetricSpec) -> dict[str, Any]:

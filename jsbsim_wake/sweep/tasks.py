@@ -31,7 +31,7 @@ from pathlib import Path
 from typing import Any
 
 
-from jsbsim_wake.sweep.metrics import MetricSpec, Samples, evaluate, history_columns
+from jsbsim_wake.sweep.metrics import MetricSpec, Samples, evaluate_columns, history_columns, metric_columns
 from jsbsim_wake.sweep.spec import DynamicRun, RunSpec, SweepKind
 from jsbsim_wake.sweep.static import StaticPoint, evaluate_static
 
@@ -142,12 +142,14 @@ def _simulate(run: RunSpec, job: DynamicRun, metrics: tuple[MetricSpec, ...],
     runner = Runner(scenario, RunOptions(duration_s=job.duration_s, wake=job.wake_coupling,
                                          out_path=out, record_rate_hz=record_rate_hz,
                                          history_columns=history_columns(metrics), fdm_pool=cache.fdms,
+                                         solo=job.solo,
                                          writer_factory=None if out is None else cache.writers))
     summary = runner.run()
     samples = Samples(runner.history, tuple(runner.sim.telemetry.names),
                       {n: tuple(s.phase_names) for n, s in runner.trailer_scripts.items()},
-                      dict(getattr(runner, "solo", {})), scenario.dt_s)
-    row.update({m.name: evaluate(m, samples) for m in metrics})
+                      dict(getattr(runner, "solo", {})), scenario.dt_s, runner.solo_history)
+    for m in metrics:
+        row.update(evaluate_columns(m, samples))
     row["sim_time_s"] = summary.sim_time_s
     if summary.ok:
         row["status"] = Status.COMPLETED.value
@@ -162,7 +164,7 @@ def run_dynamic(run: RunSpec, metrics: tuple[MetricSpec, ...], record: bool,
                 record_rate_hz: float | None) -> tuple[Row, bytes | None]:
     """One dynamic run: its row, and its recording's bytes (``record``; also a partial one)."""
     row = _base_row(run)
-    row.update({m.name: math.nan for m in metrics})
+    row.update({c: math.nan for m in metrics for c in metric_columns(m)})
     recording = None
     t0 = time.perf_counter()
     with tempfile.TemporaryDirectory(prefix="jsbsim_wake_run_") as tmp:
