@@ -80,3 +80,34 @@ def test_history_copies_columns_and_grows() -> None:
     s = h.series(1)
     assert np.allclose(s.position_error_m, 3.0) and np.allclose(s.wake_wind_mps, 5.0)
     assert h.min_separation_m() == pytest.approx(5.0)
+
+
+def test_against_a_solo_run_the_change_is_over_the_samples_both_have() -> None:
+    s = _series()
+    solo_thrust = np.array([10, 10, 10, 10, 10, np.nan, 12, 11], float)   # the solo run missed one sample
+    flown = s.with_solo(solo_thrust, s.fuel_flow_kg_s)
+    assert flown.solo_thrust_n.shape == (8,)
+    move = phase_table(flown, SoloReference(99.0), ("hold", "move", "end"), DT)[1]
+    # samples 3, 4, 6 (5 has no solo value): mean 9 against mean 32/3
+    assert move.solo == "flown" and move.thrust_solo_mean_n == pytest.approx(32.0 / 3.0)
+    assert move.thrust_change_pct == pytest.approx(100.0 * (9.0 / (32.0 / 3.0) - 1.0))
+    assert move.thrust_mean_n == pytest.approx(9.0)                       # the run's own mean: all its samples
+    # a run equal to its solo run: exactly 0 ± 0, whatever the constant says
+    same = phase_table(s.with_solo(s.thrust_n, s.fuel_flow_kg_s), SoloReference(99.0), ("a", "b", "c"), DT)
+    assert all((r.thrust_change_pct, r.thrust_change_pm_pct) == (0.0, 0.0) for r in same)
+    assert all((r.fuel_flow_change_pct, r.fuel_flow_change_pm_pct) == (0.0, 0.0) for r in same)
+    # a solo run shorter than the run is padded with NaN, a longer one cut
+    assert np.isnan(s.with_solo(np.ones(3), np.ones(3)).solo_thrust_n[3:]).all()
+    assert s.with_solo(np.ones(20), np.ones(20)).solo_fuel_flow_kg_s.shape == (8,)
+
+
+def test_the_table_prints_each_change_with_its_error() -> None:
+    t = np.arange(400) * DT
+    thrust = 90.0 + np.sin(t)
+    s = Series(t_s=t, phase=np.zeros(400), thrust_n=thrust, fuel_flow_kg_s=np.full(400, np.nan),
+               position_error_m=np.zeros(400), wake_wind_mps=np.zeros(400), p_eff_rad_s=np.zeros(400))
+    (row,) = phase_table(s, SoloReference(100.0), ("hold",), DT)
+    assert row.solo == "constant" and 0.0 < row.thrust_change_pm_pct < 1.0
+    line = format_table({"wing": (row,)})[1]
+    assert f"{row.thrust_change_pct:+.2f} ±{row.thrust_change_pm_pct:.2f}" in line
+    assert line.split()[-3] == "-"          # no fuel flow: no change, no ±

@@ -159,13 +159,15 @@ def change_against(run: np.ndarray, solo: np.ndarray | float, sample_dt_s: float
     Samples where either is not finite are left out (see the module docstring).
     """
     run = np.asarray(run, dtype=float)
+    constant = np.ndim(solo) == 0
     ref = np.broadcast_to(np.asarray(solo, dtype=float), run.shape)
     keep = np.isfinite(run) & np.isfinite(ref)
     n = int(np.count_nonzero(keep))
     if n == 0:
         return NO_CHANGE
     r, s = run[keep], ref[keep]
-    run_mean, solo_mean = float(r.mean()), float(s.mean())
+    run_mean = float(r.mean())
+    solo_mean = float(solo) if constant else float(s.mean())     # a constant is its own mean, exactly
     pct = change_pct(run_mean, solo_mean)
     if not math.isfinite(pct):
         return Change(math.nan, math.nan, solo_mean, math.nan, n)
