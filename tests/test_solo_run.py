@@ -279,3 +279,22 @@ def test_a_file_written_before_solo_runs_still_loads_with_the_constant_reference
         rows = list(csv.DictReader(f))
     assert [r["solo"] for r in rows] == ["constant", "constant"]
     assert all(math.isfinite(float(r["thrust_change_pm_pct"])) for r in rows)
+
+
+def test_a_sweep_reports_each_change_against_solo_with_its_error(tmp_path: Path) -> None:
+    from jsbsim_wake.sweep import ExecOptions, load_sweep, read_table, run_sweep
+    scenario_file(tmp_path, "shared")
+    sweep = tmp_path / "sweep.toml"
+    sweep.write_text('name = "solo"\nscenario = "refueling-shared.toml"\n[set]\nduration_s = 6.0\n'
+                     '[grid]\nturbulence_seed = [1, 2]\n'
+                     '[[metrics]]\nname = "tanker_thrust"\nkind = "thrust_change_pct"\naircraft = "tanker"\n'
+                     '[[metrics]]\nname = "receiver_fuel"\nkind = "fuel_flow_change_pct"\nphase = "observation"\n'
+                     '[[metrics]]\nkind = "max_abs_roll_rad"\n')
+    spec = load_sweep(str(sweep))
+    result = run_sweep(spec, ExecOptions(out_dir=tmp_path / "out", workers=0))
+    assert result.counts == {"completed": 2}
+    cols = read_table(tmp_path / "out" / "results.parquet")
+    assert cols["tanker_thrust"] == [0.0, 0.0] and cols["tanker_thrust_pm"] == [0.0, 0.0]
+    assert all(math.isfinite(x) and x < 0 for x in cols["receiver_fuel"])
+    assert all(0.0 < x < 2.0 for x in cols["receiver_fuel_pm"])
+    assert "max_abs_roll_rad_pm" not in cols

@@ -52,6 +52,9 @@ def _cli(*args: str) -> subprocess.CompletedProcess:
     (lambda t: t + '[[metrics]]\nkind = "exceeds"\nname = "e"\n', "metrics[1].threshold_m"),
     (lambda t: t + '[[metrics]]\nkind = "mean"\nname = "m"\ncolumn = "nope"\n', "metrics[1].column"),
     (lambda t: t.replace("[[metrics]]", '[[metrics]]\nphase = "nope"'), "metrics[0].phase"),
+    (lambda t: 'solo = "sometimes"\n' + t, "solo"),
+    (lambda t: t.replace('kind = "thrust_change_pct"', 'kind = "thrust_change_pct"\nname = "thrust_change_pct_pm"')
+     + '[[metrics]]\nkind = "fuel_flow_change_pct"\nname = "thrust_change_pct"\n', "metrics[1].name"),
 ])
 def test_bad_sweep_file_is_one_line_naming_the_key(tmp_path, edit, named):
     path = _write(tmp_path, edit(GOOD))
@@ -136,3 +139,22 @@ def test_static_bad_parameter_names_the_key(tmp_path):
     path = _write(tmp_path, 'kind = "static"\n[grid]\ncase = [4, 7]\n')
     with pytest.raises(InputError, match="case"):
         load_sweep(str(path))
+
+
+def test_solo_runs_are_flown_only_for_what_reads_them(tmp_path):
+    """``solo = "auto"``: a run flies its solo run (in turbulence) for a change-against-solo metric or a
+    kept recording, not for metrics that never look at it; the resolved mode is part of the key."""
+    from jsbsim_wake.sim.solo import SoloMode
+    with_change = load_sweep(str(_write(tmp_path, GOOD)))
+    assert with_change.metric_names == ("thrust_change_pct", "thrust_change_pct_pm")
+    assert {r.payload.solo for r in with_change.runs} == {SoloMode.AUTO}
+    roll_only = GOOD.replace('kind = "thrust_change_pct"', 'kind = "max_abs_roll_rad"')
+    spec = load_sweep(str(_write(tmp_path, roll_only)))
+    assert spec.metric_names == ("max_abs_roll_rad",) and {r.payload.solo for r in spec.runs} == {SoloMode.CONSTANT}
+    kept = load_sweep(str(_write(tmp_path, 'keep = "mcap"\n' + roll_only)))
+    assert {r.payload.solo for r in kept.runs} == {SoloMode.AUTO}
+    forced = load_sweep(str(_write(tmp_path, 'solo = "flown"\n' + roll_only)))
+    assert {r.payload.solo for r in forced.runs} == {SoloMode.FLOWN}
+    assert forced.runs[0].key != spec.runs[0].key
+    with pytest.raises(InputError, match="solo: only for a dynamic sweep"):
+        load_sweep(str(_write(tmp_path, 'kind = "static"\nsolo = "flown"\n[grid]\nalpha_deg = [1.0]\n')))
