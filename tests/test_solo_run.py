@@ -49,14 +49,14 @@ TURBULENCE = {
 }
 
 
-def scenario_file(directory: Path, turbulence: str | None, extra: str = "") -> Path:
-    """The bundled refuelling scenario in ``turbulence`` (a key of TURBULENCE; None: calm air)."""
-    text = bundled_scenarios()["refueling"].read_text()
+def scenario_file(directory: Path, turbulence: str | None, base: str = "refueling") -> Path:
+    """The bundled scenario ``base`` in ``turbulence`` (a key of TURBULENCE; None: calm air)."""
+    text = bundled_scenarios()[base].read_text()
     assert CALM in text
     if turbulence is not None:
         text = text.replace(CALM, CALM.replace('turbulence = "none"\n', "") + TURBULENCE[turbulence])
-    path = directory / f"refueling-{turbulence or 'calm'}.toml"
-    path.write_text(text + extra)
+    path = directory / f"{base}-{turbulence or 'calm'}.toml"
+    path.write_text(text)
     return path
 
 
@@ -65,14 +65,20 @@ def _cli(*args: str, cwd: Path) -> subprocess.CompletedProcess:
                           cwd=cwd, timeout=600)
 
 
-@pytest.mark.parametrize("turbulence", ["shared", "milspec"])
-def test_a_wake_free_leader_reads_zero_against_solo_in_turbulence(tmp_path: Path, turbulence: str) -> None:
-    runner = Runner(load_scenario(str(scenario_file(tmp_path, turbulence))), RunOptions(duration_s=20.0))
+@pytest.mark.parametrize("turbulence, base, duration_s", [("shared", "refueling", 20.0),
+                                                          ("milspec", "refueling", 20.0),
+                                                          ("shared", "refueling-racetrack", 10.0)])
+def test_a_wake_free_leader_reads_zero_against_solo_in_turbulence(tmp_path: Path, turbulence: str, base: str,
+                                                                  duration_s: float) -> None:
+    """Straight mode (refueling) and path mode (refueling-racetrack: the wakes follow the flown paths)."""
+    runner = Runner(load_scenario(str(scenario_file(tmp_path, turbulence, base))),
+                    RunOptions(duration_s=duration_s))
     summary = runner.run()
     assert summary.ok, summary.reason
+    steps = int(round(duration_s * 120))
     solo = runner.solo_history
-    assert solo is not None and solo.n == runner.history.n == 2400
-    assert summary.solo.startswith("flown again") and "2400 steps" in summary.solo
+    assert solo is not None and solo.n == runner.history.n == steps
+    assert summary.solo.startswith("flown again") and f"{steps} steps" in summary.solo
     # the tanker feels no wake: its run and its solo run are the same, bit for bit, every column
     np.testing.assert_array_equal(runner.history.data[:, 0], solo.data[:, 0])
     (tanker,) = summary.phases["tanker"]
@@ -83,9 +89,10 @@ def test_a_wake_free_leader_reads_zero_against_solo_in_turbulence(tmp_path: Path
     for row in summary.phases["receiver"]:
         assert math.isfinite(row.thrust_change_pct) and 0.0 < row.thrust_change_pm_pct < 2.0, row
         assert math.isfinite(row.fuel_flow_change_pct) and 0.0 < row.fuel_flow_change_pm_pct < 2.0, row
-    # the receiver in observation sits in the upwash outboard of the tanker's tip: less thrust
-    observation = summary.phases["receiver"][0]
-    assert observation.label == "observation" and observation.thrust_change_pct < -observation.thrust_change_pm_pct
+    if base == "refueling":   # the receiver in observation sits in the upwash outboard of the tanker's tip
+        observation = summary.phases["receiver"][0]
+        assert observation.label == "observation"
+        assert observation.thrust_change_pct < -observation.thrust_change_pm_pct
     # the calm-air constant, the reference before, reads the turbulence itself on the tanker
     constant = window_stats(runner.history.series(0), np.ones(runner.history.n, bool), runner.solo["tanker"],
                             runner.scenario.dt_s)
