@@ -11,6 +11,7 @@ The library API, loaded on first use::
     from jsbsim_wake import CouplingModel, VortexSpec, VortexModel, Weighting
     from jsbsim_wake import evaluate_case            # the `coupling` JSON contract, dict in, dict out
     from jsbsim_wake import load_scenario, Runner, RunOptions, load_run
+    from jsbsim_wake import SoloMode                          # RunOptions.solo: when a run flies its solo run
     from jsbsim_wake import Session, Controls, Observation   # fly your own controller in the wake
     from jsbsim_wake import TrimPoint                        # Session.trim: each aircraft's trim point
 """
@@ -39,6 +40,7 @@ _API: dict[str, str] = {
     "load_scenario": "jsbsim_wake.scenario",
     "Runner": "jsbsim_wake.sim.run",
     "RunOptions": "jsbsim_wake.sim.run",
+    "SoloMode": "jsbsim_wake.sim.solo",
     "load_run": "jsbsim_wake.record",
     "Session": "jsbsim_wake.session",
     "Controls": "jsbsim_wake.control.signals",

@@ -59,7 +59,7 @@ from jsbsim_wake.sim.live_params import LiveParameters
 from jsbsim_wake.sim.observation import N_CTRL, Observation
 from jsbsim_wake.metrics.history import History
 from jsbsim_wake.sim.run_summary import RunOptions, model_text
-from jsbsim_wake.sim.solo import SoloRun, flies_solo_run, fly_solo_run, measure_solo_reference
+from jsbsim_wake.sim.solo import SoloRun, flies_solo_run, fly_solo_run, measure_solo_reference, turbulent
 from jsbsim_wake.sim.summary import RunSummary, summarise
 from jsbsim_wake.sim.script import ScriptTables, TrailerScript
 from jsbsim_wake.sim.step_kernel import SENSE, control_step, sense_straight, sense_straight_turbulent
@@ -605,7 +605,6 @@ class StepLoop:
         if self.done:
             return
         self.done = True
-        wall_time_s = time.perf_counter() - self._wall0     # the run's own stepping, without its solo run
         dt = self.scenario.dt_s
         t_end = max(0, self.history.n - 1) * dt
         if self._writer is not None:       # never used (the run stopped before recording)
@@ -644,6 +643,8 @@ class StepLoop:
             except WakeError as exc:       # the recording failed late: say so, the run is not ok
                 reason, ok = (f"{reason}; {exc}" if not ok else str(exc)), False
         self.reason, self.ok = reason, ok
+        # the run's own wall time (its stepping and its outputs), without its solo run
+        wall_time_s = time.perf_counter() - self._wall0 - (self.solo_run.wall_time_s if self.solo_run else 0.0)
         self.summary = summarise(
             scenario=self.scenario.name, reason=reason, ok=ok, wall_time_s=wall_time_s,
             dt_s=dt, history=self.history, names=self.sim.telemetry.names, solo=getattr(self, "solo", {}),
@@ -674,7 +675,7 @@ class StepLoop:
         if self.flies_solo_run:
             return ("constant (one step after the trim, wake off): the solo run was not flown "
                     f"({'no steps' if not self.history.n else self.reason})")
-        if self.scenario.atmosphere.jsbsim_turbulence is not Turbulence.NONE or self.turbulence is not None:
+        if turbulent(self.scenario):
             return "constant (one step after the trim, wake off): biased in turbulence (solo = constant)"
         return "constant (one step after the trim, wake off; calm air)"
 
