@@ -12,6 +12,7 @@ from pathlib import Path
 
 from jsbsim_wake.record.process import WriterFactory
 from jsbsim_wake.scenario import Scenario
+from jsbsim_wake.sim.solo import SoloMode
 from jsbsim_wake.telemetry import AC
 
 
@@ -37,6 +38,9 @@ class RunOptions:
     before_build: Callable[[], None] | None = None
     #: time the loop's sensed half (StepLoop.sense_seconds): for benchmarks; off, it costs nothing
     profile: bool = False
+    #: when the run flies its solo run, the reference of "against solo" (jsbsim_wake.sim.solo): AUTO in
+    #: turbulence only; the RL environments use CONSTANT (they report nothing against solo)
+    solo: SoloMode = SoloMode.AUTO
 
 
 def model_text(sc: Scenario, opts: RunOptions) -> str:

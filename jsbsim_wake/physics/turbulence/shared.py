@@ -13,7 +13,7 @@ from __future__ import annotations
 
 import math
 from collections.abc import Sequence
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from enum import Enum
 
 import numpy as np
@@ -155,6 +155,16 @@ class SharedTurbulence:
         """The aircraft, their filters and state as :func:`turbulence_step` takes them."""
         return Rotary(self.span_m, self.tip_levels, self.p_gain, self.p_sections, self.p_state, self.state,
                       self.work)
+
+    def restarted(self) -> "SharedTurbulence":
+        """The same generated field, its filters and caches as a new build leaves them.
+
+        The solo run (:mod:`jsbsim_wake.sim.solo`) flies through the run's own field
+        without generating it again: the field's values are shared, read only.
+        """
+        levels = self.field.design.n_levels
+        return replace(self, p_state=np.zeros_like(self.p_state), state=np.zeros_like(self.state),
+                       tile_cache=new_tile_cache(levels), work=new_step_work(levels))
 
     def new_output(self) -> np.ndarray:
         """An (n, 6) output array, columns :class:`~jsbsim_wake.physics.turbulence.sample.TurbulenceOut`."""
