@@ -16,7 +16,7 @@ setup(
     packages=find_packages(include=["jsbsim_wake", "jsbsim_wake.*"]) + [AIRCRAFT_PACKAGE],
     package_dir={AIRCRAFT_PACKAGE: "aircraft"},
     package_data={
-        "jsbsim_wake": ["examples/*.json", "scenarios/*.toml", "sweeps/*.toml", "schemas/*.json",
+        "jsbsim_wake": ["py.typed", "examples/*.json", "scenarios/*.toml", "sweeps/*.toml", "schemas/*.json",
                         "control/gains/*.toml", "layouts/*.json"],
         AIRCRAFT_PACKAGE: ["**/*.xml", "**/*.md"],
     },

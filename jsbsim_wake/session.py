@@ -27,7 +27,6 @@ from __future__ import annotations
 import os
 from collections.abc import Mapping
 from dataclasses import replace
-from pathlib import Path
 from types import TracebackType
 
 import numpy as np
@@ -57,7 +56,7 @@ class Session:
     wake: the wake coupling on (False: every aircraft flies as if solo).
     record_rate_hz: decimate the recording (must divide the step rate).
     mavlink: a pymavlink connection string (``"udpout:127.0.0.1:14550"``)
-        or a :class:`~jsbsim_wake.cli.mavlink_args.MavlinkConfig`; streaming
+        or a :class:`~jsbsim_wake.mavlink.config.MavlinkConfig`; streaming
         paces the session at ``speed`` (default 1).
     foxglove: serve the session live to Foxglove: ``True`` (127.0.0.1:8765),
         ``"[HOST:]PORT"`` (loopback only, unless a
@@ -250,7 +249,7 @@ def _mavlink_config(mavlink):
         return None
     if isinstance(mavlink, str):
         from jsbsim_wake.mavlink.endpoint import parse_endpoint
-        from jsbsim_wake.cli.mavlink_args import MavlinkConfig
+        from jsbsim_wake.mavlink.config import MavlinkConfig
         return MavlinkConfig(endpoint=parse_endpoint(mavlink))
     return mavlink
 

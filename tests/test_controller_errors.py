@@ -17,6 +17,7 @@ import numpy as np
 import pytest
 
 import jsbsim_wake as jw
+from jsbsim_wake.sim.run import RunOptions, Runner
 from jsbsim_wake.errors import InputError
 from jsbsim_wake.record import load_run
 from jsbsim_wake.record.topics import AircraftTopic
@@ -107,7 +108,7 @@ def test_a_failing_factory_is_an_input_error_from_the_api_and_records_nothing(tm
     path = scenario(tmp_path, "raising_factory")
     out = tmp_path / "api.mcap"
     with pytest.raises(InputError, match="the factory raised RuntimeError"):
-        jw.Runner(jw.load_scenario(str(path)), jw.RunOptions(duration_s=1.0, out_path=out)).run()
+        Runner(jw.load_scenario(str(path)), RunOptions(duration_s=1.0, out_path=out)).run()
     with jw.Session(str(path), out=out, duration_s=1.0) as s:
         with pytest.raises(InputError, match="aircraft 'receiver', controller 'ctl:raising_factory'"):
             s.reset()
@@ -201,7 +202,7 @@ def test_library_errors_name_the_api_arguments_and_the_cli_its_flags(tmp_path: P
     with pytest.raises(InputError, match=r"^speed: must be > 0, got -1"):
         jw.Session("refueling", speed=-1)
     with pytest.raises(InputError, match=r"^duration_s: must be > 0"):
-        jw.Runner(jw.load_scenario("refueling"), jw.RunOptions(duration_s=0.0))
+        Runner(jw.load_scenario("refueling"), RunOptions(duration_s=0.0))
     r = cli("run", "refueling", "--duration", "-5", "--no-record", cwd=tmp_path)
     assert r.returncode == 2 and r.stderr.strip() == "jsbsim-wake run: --duration: must be > 0, got -5.0"
     r = cli("run", "refueling", "--speed", "-1", "--no-record", cwd=tmp_path)

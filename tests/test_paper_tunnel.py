@@ -5,7 +5,6 @@ from __future__ import annotations
 import csv
 import subprocess
 import sys
-from pathlib import Path
 
 import numpy as np
 import pytest
@@ -18,7 +17,7 @@ from jsbsim_wake.paper.tunnel import (TABLE_1, Spacing, baseline_state, paper_ca
                                       tunnel_flow_state, zero_crossings)
 from jsbsim_wake.physics.coupling import effective_wake
 
-SCRIPT = Path(__file__).resolve().parents[1] / "scripts" / "reproduce_paper.py"
+PAPER = [sys.executable, "-m", "jsbsim_wake", "paper"]   # the CLI command, as a user runs it
 
 
 def test_baseline_build_up_matches_appendix_check():
@@ -142,7 +141,7 @@ EXPECTED_FILES = {
 
 def test_script_end_to_end(tmp_path):
     out = tmp_path / "nested" / "out"
-    proc = subprocess.run([sys.executable, str(SCRIPT), str(out), "--points", "11"],
+    proc = subprocess.run([*PAPER, str(out), "--points", "11"],
                           capture_output=True, text=True, check=False)
     assert proc.returncode == 0, proc.stderr
     assert "0.183144" in proc.stdout
@@ -163,7 +162,7 @@ def test_script_end_to_end(tmp_path):
 def test_script_exit_2_when_outdir_cannot_be_created(tmp_path):
     blocker = tmp_path / "file"
     blocker.write_text("x")
-    proc = subprocess.run([sys.executable, str(SCRIPT), str(blocker / "sub"), "--points", "5"],
+    proc = subprocess.run([*PAPER, str(blocker / "sub"), "--points", "5"],
                           capture_output=True, text=True, check=False)
     assert proc.returncode == 2
     assert proc.stderr.count("\n") == 1 and "OUTDIR" in proc.stderr

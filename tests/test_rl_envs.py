@@ -31,6 +31,7 @@ from jsbsim_wake.rl import (CTL, ENV_ID, MODULE_ENV_ID, N_OBS, OBS, StationKeepi
 from jsbsim_wake.record.topics import AircraftTopic  # noqa: E402
 from jsbsim_wake.scenario import Turbulence  # noqa: E402
 from jsbsim_wake.sim.loop import StepLoop  # noqa: E402
+from jsbsim_wake.sim.run import RunOptions  # noqa: E402
 from jsbsim_wake.telemetry import AC  # noqa: E402
 
 README = Path(__file__).resolve().parents[1] / "README.md"
@@ -227,7 +228,7 @@ def test_agents_left_out_fly_builtin() -> None:
         env.step({})
     flown = env.flight.loop.sim.telemetry.aircraft.copy()
     env.close()
-    loop = StepLoop(jw.load_scenario("echelon"), jw.RunOptions(duration_s=1.0))
+    loop = StepLoop(jw.load_scenario("echelon"), RunOptions(duration_s=1.0))
     loop.run()
     assert loop.reason == "completed"
     np.testing.assert_array_equal(flown, loop.sim.telemetry.aircraft)

@@ -17,6 +17,7 @@ import pytest
 from mcap.reader import make_reader
 
 import jsbsim_wake as jw
+from jsbsim_wake.sim.run import RunOptions, Runner
 from jsbsim_wake.errors import InputError
 from jsbsim_wake.record import load_run
 from jsbsim_wake.record.topics import AircraftTopic
@@ -222,7 +223,7 @@ def test_controller_named_by_the_scenario_flies_from_the_cli_and_the_api(
     out = tmp_path / "api.mcap"
     spied = _scenario_with_controller(tmp_path, "spy_controller:make")
     monkeypatch.syspath_prepend(str(tmp_path))
-    summary = jw.Runner(jw.load_scenario(str(spied)), jw.RunOptions(duration_s=3.0, out_path=out)).run()
+    summary = Runner(jw.load_scenario(str(spied)), RunOptions(duration_s=3.0, out_path=out)).run()
     assert summary.ok, summary.reason
     import spy_controller   # loaded by the step loop from beside the scenario file
     returned = np.array(spy_controller.RETURNED)

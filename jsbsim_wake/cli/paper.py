@@ -1,7 +1,6 @@
 """``jsbsim-wake paper OUTDIR``: reproduce the paper's wind-tunnel comparison (Sec. VI).
 
-The same work as ``scripts/reproduce_paper.py`` (:mod:`jsbsim_wake.paper.reproduce`),
-available from an installed wheel.
+The work is done by :mod:`jsbsim_wake.paper.reproduce`.
 """
 
 from __future__ import annotations

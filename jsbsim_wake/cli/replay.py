@@ -12,7 +12,7 @@ from __future__ import annotations
 import argparse
 import sys
 
-from jsbsim_wake.cli.mavlink_args import add_mavlink_arguments, mavlink_config
+from jsbsim_wake.cli.mavlink_args import add_mavlink_arguments, flag_names, mavlink_config
 from jsbsim_wake.errors import InputError
 from jsbsim_wake.mavlink.recorded_params import RecordedParameters
 from jsbsim_wake.mavlink.replay import RunReplay, parse_speed, recorded_sysids, stream_replay
@@ -30,7 +30,10 @@ def run(args: argparse.Namespace) -> int:
     recording = load_run(args.file)
     replay = RunReplay(recording)
     recorded = recorded_sysids(recording)
-    sysids = config.sysids(recording.names, recorded)
+    try:
+        sysids = config.sysids(recording.names, recorded)
+    except InputError as exc:
+        raise flag_names(exc) from None
     prog = f"jsbsim-wake {args.command}"
     if not recording.complete:
         why = f"finish status {recording.status!r}" if recording.status else "the recording was cut off"

@@ -116,10 +116,6 @@ class Prop:
         """Convert a JSBSim value of this property to SI."""
         return value * self.unit.si_per_unit
 
-    def from_si(self, value_si: float) -> float:
-        """Convert an SI value to this property's JSBSim unit."""
-        return value_si / self.unit.si_per_unit
-
 
 _R, _W, _RW = Access.READ, Access.WRITE, Access.READ_WRITE
 

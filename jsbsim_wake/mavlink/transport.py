@@ -260,10 +260,6 @@ class TcpClientTransport:
         live = self._conn.bytes_received if self._conn is not None else 0
         return self._received_closed + live
 
-    @property
-    def connected(self) -> bool:
-        return self._conn is not None and self._conn.alive
-
     def send(self, packets: list[bytes]) -> int:
         if self._conn is None or not self._conn.alive:
             return len(packets)

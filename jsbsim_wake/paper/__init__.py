@@ -8,5 +8,5 @@
 * :mod:`.analytic` - the analytic check of Sec. VI.A;
 * :mod:`.results`  - every sweep of Figs. 10-17 in one bundle;
 * :mod:`.tables`, :mod:`.figures` - CSV and PNG output of that bundle;
-* :mod:`.reproduce` - the entry point of ``scripts/reproduce_paper.py``.
+* :mod:`.reproduce` - the work of ``jsbsim-wake paper``.
 """

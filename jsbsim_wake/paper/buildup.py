@@ -14,7 +14,7 @@ simulation, and it prints C_Lq, C_mq, C_lp, ... without units:
 * :attr:`RateUnits.PER_RADIAN`: the printed numbers multiply the rates in
   radians.  Then C_lp = -0.0028/rad, two orders below any wing's roll damping,
   and the rate terms hardly move C_l or C_m (``rate_units_reading.png`` of
-  ``scripts/reproduce_paper.py``).
+  ``jsbsim-wake paper``).
 """
 
 from __future__ import annotations

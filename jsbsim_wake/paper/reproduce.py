@@ -1,4 +1,4 @@
-"""The paper reproduction: ``jsbsim-wake paper OUTDIR`` and ``scripts/reproduce_paper.py OUTDIR``.
+"""The paper reproduction: ``jsbsim-wake paper OUTDIR``.
 
 Checks OUTDIR and the options, computes everything, then writes the CSV
 tables and the PNG figures, and prints the analytic check and the key
@@ -8,9 +8,6 @@ created or an option is bad.
 
 from __future__ import annotations
 
-import argparse
-import sys
-from collections.abc import Sequence
 from pathlib import Path
 
 from jsbsim_wake.errors import InputError
@@ -35,17 +32,6 @@ def _make_outdir(path: Path) -> None:
         raise InputError(f"OUTDIR: cannot create '{path}': {exc.strerror or exc}") from None
 
 
-def _parser() -> argparse.ArgumentParser:
-    p = argparse.ArgumentParser(
-        prog="reproduce_paper.py",
-        description="Reproduce the wind-tunnel comparison of Dogan et al. 2005 (Sec. VI) "
-                    "with the jsbsim_wake coupling core: CSV tables and PNG plots.")
-    p.add_argument("outdir", metavar="OUTDIR", type=Path, help="directory for the outputs")
-    p.add_argument("--points", type=int, default=DEFAULT_POINTS,
-                   help=f"samples per curve (>= 5, default {DEFAULT_POINTS})")
-    return p
-
-
 def run(outdir: Path, n_points: int) -> int:
     from jsbsim_wake.paper.figures import require_pyplot, write_figures
     from jsbsim_wake.paper.results import compute
@@ -64,17 +50,3 @@ def run(outdir: Path, n_points: int) -> int:
         print(f"{name:<40}" + "".join(f"{v:>11.4g}" for v in values))
     print(f"wrote {len(written)} files to {outdir}")
     return 0
-
-
-def main(argv: Sequence[str] | None = None) -> int:
-    args = _parser().parse_args(argv)
-    try:
-        check_options(args.outdir, args.points)
-        return run(args.outdir, args.points)
-    except InputError as exc:
-        print(f"error: {exc}", file=sys.stderr)
-        return exc.exit_status
-
-
-if __name__ == "__main__":
-    raise SystemExit(main())

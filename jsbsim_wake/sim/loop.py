@@ -59,9 +59,10 @@ from jsbsim_wake.sim.io_layout import pack_controls
 from jsbsim_wake.sim.live_params import LiveParameters
 from jsbsim_wake.sim.observation import N_CTRL, Observation
 from jsbsim_wake.metrics.history import History
+from jsbsim_wake.metrics.solo import SoloReference
 from jsbsim_wake.sim.run_summary import RunOptions, model_text
 from jsbsim_wake.sim.solo import SoloRun, flies_solo_run, fly_solo_run, measure_solo_reference, turbulent
-from jsbsim_wake.sim.summary import RunSummary, summarise
+from jsbsim_wake.sim.summary import RunEnd, RunSummary, SoloReferences, summarise
 from jsbsim_wake.sim.script import ScriptTables, TrailerScript
 from jsbsim_wake.sim.step_kernel import SENSE
 from jsbsim_wake.sim.turbulence_stage import turbulence_metadata, turbulence_stage
@@ -177,6 +178,9 @@ class StepLoop:
         self.history = History(n, self.n_steps, options.history_columns)
         self._not_finite = False
         self.turbulence = None      # the shared field (SharedTurbulence), built by start() (issue 14)
+        #: the constant solo references (thrust and fuel flow one step after the trim, wake off), set by start()
+        self.solo: dict[str, SoloReference] = {}
+        self.solo_reference: dict[str, dict[str, float]] = {}
         self._controllers: dict[int, Callable] = {}
         #: steps each aircraft was flown by its scenario controller / by the caller's overrides (Session.step)
         self.controller_steps = [0] * n
@@ -272,7 +276,7 @@ class StepLoop:
             meta = RunMetadata(
                 scenario_name=sc.name, scenario_text=sc.source_text, coupling_model=model_text(sc, opts),
                 start_time_utc=self._start_time_utc, spans_m=dict(self.spans_m), phase_names=phase_names,
-                solo_reference=getattr(self, "solo_reference", {}),
+                solo_reference=self.solo_reference,
                 extra={"dt_s": repr(sc.dt_s), "wake": "on" if opts.wake else "off",
                        "user_controllers": json.dumps({a.name: a.controller for a in sc.aircraft
                                                        if a.controller is not None}),
@@ -621,13 +625,12 @@ class StepLoop:
         self.reason, self.ok = reason, ok
         # the run's own wall time (its stepping and its outputs), without its solo run
         wall_time_s = time.perf_counter() - self._wall0 - (self.solo_run.wall_time_s if self.solo_run else 0.0)
-        self.summary = summarise(
-            scenario=self.scenario.name, reason=reason, ok=ok, wall_time_s=wall_time_s,
-            dt_s=dt, history=self.history, names=self.sim.telemetry.names, solo=getattr(self, "solo", {}),
-            solo_history=self.solo_history, solo_text=self.solo_text(),
-            phase_names={n: s.phase_names for n, s in self.trailer_scripts.items()}, out_path=recorded,
-            backpressure=self._recorder.backpressure if self._recorder is not None else None, live=live,
-            user_code=self.user_code(), traceback=self.traceback)
+        end = RunEnd(self.scenario.name, reason, ok, wall_time_s, out_path=recorded,
+                     backpressure=self._recorder.backpressure if self._recorder is not None else None,
+                     live=live, user_code=self.user_code(), traceback=self.traceback)
+        self.summary = summarise(end, self.history, self.sim.telemetry.names,
+                                 {n: s.phase_names for n, s in self.trailer_scripts.items()}, dt,
+                                 SoloReferences(self.solo, self.solo_history, self.solo_text()))
 
     def _fly_solo_run(self) -> SoloRun:
         """The solo run over the steps this run flew (the run itself when it is one: wake off, no caller)."""

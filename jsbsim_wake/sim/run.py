@@ -61,7 +61,7 @@ class Runner:
     @property
     def solo(self):
         """Every aircraft's solo reference, by name (after the trim)."""
-        return getattr(self.loop, "solo", {})
+        return self.loop.solo
 
     @property
     def solo_history(self):

@@ -9,11 +9,17 @@ from __future__ import annotations
 from collections.abc import Callable
 from dataclasses import dataclass
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 from jsbsim_wake.record.process import WriterFactory
 from jsbsim_wake.scenario import Scenario
 from jsbsim_wake.sim.solo import SoloMode
 from jsbsim_wake.telemetry import AC
+
+if TYPE_CHECKING:       # the options' types, not imported at run time (the command line's --help stays light)
+    from jsbsim_wake.jsbsim_io.pool import FdmPool
+    from jsbsim_wake.live.config import LiveConfig
+    from jsbsim_wake.mavlink.config import MavlinkConfig
 
 
 @dataclass(frozen=True)
@@ -26,12 +32,12 @@ class RunOptions:
     history_columns: tuple[AC, ...] = ()
     visual_rate_hz: float | None = None  #: rate of /tf, /scene, fix; None: the recorder's default (30 Hz)
     writer_factory: WriterFactory | None = None  #: gives the recorder's writer process (e.g. EarlyWriter); None: start one
-    stream: object | None = None        #: jsbsim_wake.cli.mavlink_args.MavlinkConfig
+    stream: MavlinkConfig | None = None  #: stream the run to a ground station
     speed: float | None = None          #: wall-clock pacing factor; None: as fast as possible
-    live: object | None = None          #: jsbsim_wake.live.LiveConfig: serve the run live in Foxglove
+    live: LiveConfig | None = None      #: serve the run live in Foxglove
     verbose: bool = False
-    #: jsbsim_wake.jsbsim_io.pool.FdmPool: take the FDMs from it and give them back after a clean run
-    fdm_pool: object | None = None
+    #: take the FDMs from it and give them back after a clean run
+    fdm_pool: FdmPool | None = None
     #: called by the first start() once every input is checked (the scenario controllers' factories,
     #: which need the trim, included), before the kernels compile (the command line's first-run notice:
     #: bad input is then still one line)

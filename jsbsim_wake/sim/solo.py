@@ -38,7 +38,6 @@ from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, replace
 from enum import Enum
 
-from jsbsim_wake.errors import RunFault
 from jsbsim_wake.metrics.history import History
 from jsbsim_wake.metrics.solo import SoloReference
 from jsbsim_wake.scenario import Scenario, Turbulence

@@ -101,29 +101,47 @@ def _finite_max(values: Sequence[float]) -> float:
     return max(finite) if finite else math.nan
 
 
-def summarise(*, scenario: str, reason: str, ok: bool, wall_time_s: float, dt_s: float,
-              history: History, names: Sequence[str], solo: Mapping[str, SoloReference],
-              phase_names: Mapping[str, Sequence[str]], out_path: Path | None,
-              solo_history: History | None = None, solo_text: str = "",
-              backpressure: BackPressure | None = None, live: object | None = None,
-              user_code: Mapping[str, Mapping[str, object]] | None = None,
-              traceback: str | None = None) -> RunSummary:
-    """The :class:`RunSummary` of a run whose steps are in ``history`` (one entry per step).
+@dataclass(frozen=True)
+class RunEnd:
+    """How a run ended and what it produced, as the step loop knows it when it stops."""
 
-    solo: the constant references; solo_history: the solo run's history, the
-    reference when given; solo_text: what the reference is, one line.
-    """
-    phases = {name: phase_table(history.series(i, solo_history), solo.get(name), phase_names.get(name, ()), dt_s)
+    scenario: str
+    reason: str
+    ok: bool
+    wall_time_s: float                  #: the run's own (its stepping and outputs, not its solo run), s
+    out_path: Path | None = None        #: the recording, only when it was written
+    backpressure: BackPressure | None = None
+    live: object | None = None          #: jsbsim_wake.live.LiveStats of a run served live
+    user_code: Mapping[str, Mapping[str, object]] | None = None
+    traceback: str | None = None
+
+
+@dataclass(frozen=True)
+class SoloReferences:
+    """What "against solo" compares with: the constant references by aircraft name, and the solo
+    run's history when one was flown (then the reference, sample for sample); text says which."""
+
+    constant: Mapping[str, SoloReference]
+    history: History | None = None
+    text: str = ""
+
+
+def summarise(end: RunEnd, history: History, names: Sequence[str], phase_names: Mapping[str, Sequence[str]],
+              dt_s: float, solo: SoloReferences) -> RunSummary:
+    """The :class:`RunSummary` of a run whose steps are in ``history`` (one entry per step, dt_s apart)."""
+    phases = {name: phase_table(history.series(i, solo.history), solo.constant.get(name),
+                                phase_names.get(name, ()), dt_s)
               for i, name in enumerate(names)} if history.n else {}
     rows = [r for table in phases.values() for r in table]
     return RunSummary(
-        scenario=scenario, reason=reason, ok=ok,
-        sim_time_s=max(0, history.n - 1) * dt_s, wall_time_s=wall_time_s, steps=history.n,
+        scenario=end.scenario, reason=end.reason, ok=end.ok,
+        sim_time_s=max(0, history.n - 1) * dt_s, wall_time_s=end.wall_time_s, steps=history.n,
         min_separation_m=history.min_separation_m(),
         peak_wake_wind_mps=_finite_max([r.peak_wind_mps for r in rows]),
         peak_p_eff_rad_s=_finite_max([r.peak_p_eff_rad_s for r in rows]),
-        phases=phases, out_path=out_path, backpressure=backpressure, live=live,
-        user_code={k: dict(v) for k, v in (user_code or {}).items()}, traceback=traceback, solo=solo_text)
+        phases=phases, out_path=end.out_path, backpressure=end.backpressure, live=end.live,
+        user_code={k: dict(v) for k, v in (end.user_code or {}).items()}, traceback=end.traceback,
+        solo=solo.text)
 
 
-__all__ = ["RunSummary", "summarise"]
+__all__ = ["RunEnd", "RunSummary", "SoloReferences", "summarise"]

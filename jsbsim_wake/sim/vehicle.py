@@ -85,11 +85,6 @@ class Vehicle:
         """Height above the terrain, m."""
         return self._agl() * M_PER_FT
 
-    @property
-    def wake_setters(self) -> list:
-        """Setters of the gust channel (N, E, D in ft/s) then the wake rates (p, q, r in rad/s)."""
-        return self._gust_set + self._rate_set
-
     def run(self) -> bool:
         return self._fdm_run()
 

@@ -46,10 +46,6 @@ class ModelFiles:
     files: tuple[tuple[str, bytes], ...]
     digest: str          #: SHA-256 of names and contents (part of the runs' keys)
 
-    @property
-    def size_bytes(self) -> int:
-        return sum(len(b) for _, b in self.files)
-
 
 def _folder_files(name: str, folder: Path) -> list[tuple[str, bytes]]:
     out: list[tuple[str, bytes]] = []
