@@ -18,23 +18,21 @@ in :meth:`LiveSink.close`'s stats, and the run goes on.
 
 from __future__ import annotations
 
-import fcntl
 import importlib.util
 import json
 import os
-import re
 import select
 import subprocess
 import threading
 import time
 from dataclasses import dataclass
-from pathlib import Path
 
 import numpy as np
 
 from jsbsim_wake.errors import InputError, RunFault
 from jsbsim_wake.live.config import LiveConfig
 from jsbsim_wake.record.metadata import LogLevel, RunMetadata
+from jsbsim_wake.record.block_pipe import check_topic_names, enlarge_pipe, hello_fields
 from jsbsim_wake.record.protocol import Frame, Reply, frame_bytes, rows_header, send_frame
 from jsbsim_wake.record.process import start_child
 from jsbsim_wake.telemetry import Telemetry
@@ -53,8 +51,6 @@ BURST_BLOCKS = 8.0
 MAX_PENDING_EVENTS = 1000
 #: The pipe holds at least this many blocks (the server may lag that much before blocks are dropped).
 PIPE_BLOCKS = 8
-_NAME = re.compile(r"^[A-Za-z0-9_.-]+$")
-_F_SETPIPE_SZ = 1031   # Linux fcntl; elsewhere the default pipe size is used
 _HEADER_BYTES = 5 + 4  # frame kind + length, then the row count
 
 
@@ -159,20 +155,13 @@ class LiveSink:
     def _open(cls, config: LiveConfig, telemetry: Telemetry, metadata: RunMetadata, dt_s: float,
               process: LiveProcess | None) -> "LiveSink":
         _require_sdk()
-        for name in telemetry.names:
-            if not _NAME.match(name):
-                raise InputError(f"aircraft name {name!r}: use letters, digits, '_', '.', '-' only")
+        check_topic_names(telemetry.names)
         hello = {
             "host": config.host,
             "port": config.port,
             "server_name": f"jsbsim-wake {metadata.scenario_name}",
-            "names": list(telemetry.names),
-            "leader_index": [int(i) for i in telemetry.leader_index],
-            "start_time_ns": metadata.start_time_ns,
-            "spans_m": {k: float(v) for k, v in metadata.spans_m.items()},
-            "phase_names": {k: list(v) for k, v in metadata.phase_names.items()},
             # a block's first row is a visual row, as the recorder's (every k-th step from the first)
-            "visual_every": block_rows(dt_s, config.rate_hz),
+            **hello_fields(telemetry, metadata, block_rows(dt_s, config.rate_hz)),
         }
         child = start_child("jsbsim_wake.live.server") if process is None else process._take()
         try:
@@ -196,11 +185,7 @@ class LiveSink:
 
     def _prepare_pipe(self) -> None:
         block_bytes = 8 * (self._ac_buf.size + self._pair_buf.size + self._fil_buf.size) + _HEADER_BYTES
-        try:
-            max_size = int(Path("/proc/sys/fs/pipe-max-size").read_text())
-            fcntl.fcntl(self._fd, _F_SETPIPE_SZ, min(max_size, max(1 << 16, PIPE_BLOCKS * block_bytes)))
-        except (OSError, ValueError):
-            pass
+        enlarge_pipe(self._fd, max(1 << 16, PIPE_BLOCKS * block_bytes))
         os.set_blocking(self._fd, False)
 
     @property
@@ -243,7 +228,7 @@ class LiveSink:
         self._tokens = tokens
         return False
 
-    def event(self, t_s: float, level: LogLevel, message: str) -> None:
+    def event(self, t_s: float, level: LogLevel, message: str, aircraft: int | None = None) -> None:
         """Log an event at simulated time ``t_s`` (s) on ``/events``.
 
         Events are rare and tell what happened, so they are not dropped with
@@ -255,7 +240,10 @@ class LiveSink:
             del self._events[0]
         self._send_events()
 
-    def close(self) -> LiveStats:
+    #: Foxglove clients see the run end when it stops (jsbsim_wake.run_outputs)
+    serves_clients = True
+
+    def close(self, end: object = None) -> LiveStats:
         """Hand over the last rows and events, stop the server (its clients see the connection close); idempotent.
 
         Waits at most :data:`STOP_TIMEOUT_S` for the server to take them and

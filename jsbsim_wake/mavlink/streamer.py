@@ -130,6 +130,7 @@ class MavlinkStreamer:
         self._signed = signing is not None
         self._encoders = [VehicleEncoder(sysid, signing) for sysid in sysids]
         self._schedules = [Schedule(rate_hz) for _ in sysids]
+        self._names = tuple(telemetry.names)
         self._params = ParamTable(parameters, telemetry.names)
         self._origin = Origin(float(telemetry.origin_lat_rad), float(telemetry.origin_lon_rad),
                               self._origin_alt_m)
@@ -306,7 +307,18 @@ class MavlinkStreamer:
             bad_bytes=self._responder.bad_bytes,
         )
 
-    def close(self) -> None:
+    #: ground stations see the run end when it stops (jsbsim_wake.run_outputs)
+    serves_clients = True
+
+    def event(self, t_s: float, level: LogLevel, message: str, aircraft: int | None = None) -> None:
+        """:meth:`announce` ``message`` (the :class:`~jsbsim_wake.run_outputs.Output` protocol; ``t_s``
+        is not sent: STATUSTEXT has no time).  An event about one aircraft comes from that vehicle,
+        without its ``"name: "`` prefix (the vehicle itself says it); any other from every vehicle."""
+        if aircraft is not None:
+            message = message.removeprefix(f"{self._names[aircraft]}: ")
+        self.announce(aircraft, message, level)
+
+    def close(self, end: object = None) -> None:
         """Close the socket(s); later updates do nothing.  Safe to call twice."""
         if not self._closed:
             self._closed = True

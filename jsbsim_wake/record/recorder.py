@@ -29,27 +29,30 @@ is complete and closed; the writer then exits on its own.
 
 from __future__ import annotations
 
-import fcntl
 import json
 import math
 import os
-import re
 import struct
 import subprocess
 import time
 from collections.abc import Callable, Mapping
 from pathlib import Path
 from types import TracebackType
+from typing import TYPE_CHECKING
 
 import numpy as np
 
 from jsbsim_wake.errors import InputError, RunFault
+from jsbsim_wake.record.block_pipe import check_topic_names, enlarge_pipe, hello_fields
 from jsbsim_wake.record.handoff import BackPressure, PipeQueue, Slot, small_frame
 from jsbsim_wake.record.metadata import LogLevel, RunMetadata
 from jsbsim_wake.record.process import WriterProcess, close_pipes, start_writer
 from jsbsim_wake.record.protocol import Frame, Reply
 from jsbsim_wake.record.topics import VISUAL_TOPICS_TEXT
-from jsbsim_wake.telemetry import Telemetry
+from jsbsim_wake.telemetry import AC, Telemetry
+
+if TYPE_CHECKING:
+    from jsbsim_wake.run_outputs import OutputEnd
 
 __all__ = ["BackPressure", "FLUSH_INTERVAL_S", "DEFAULT_VISUAL_RATE_HZ", "QUEUE_BYTES", "Recorder", "WriterProcess"]
 
@@ -61,8 +64,6 @@ DEFAULT_VISUAL_RATE_HZ = 30.0
 QUEUE_BYTES = 64 << 20
 #: Fewest blocks that may be queued, whatever their size.
 MIN_QUEUED_BLOCKS = 4
-_NAME = re.compile(r"^[A-Za-z0-9_.-]+$")
-_F_SETPIPE_SZ = 1031  # Linux fcntl; absent elsewhere, then the default pipe size is used
 
 
 def _check_path(path: Path) -> None:
@@ -93,6 +94,14 @@ def _divisor(name: str, of_hz: float, what: str, rate_hz: float) -> int:
     if abs(every * rate_hz - of_hz) > 1e-6 * of_hz:
         raise InputError(f"{name}: must divide {what} {of_hz:g} Hz evenly, got {rate_hz:g}")
     return every
+
+
+def check_recording(path: str | os.PathLike[str], dt_s: float, record_rate_hz: float | None = None,
+                    visual_rate_hz: float | None = None) -> None:
+    """Raise :class:`InputError` for what :meth:`Recorder.open` would refuse (the path, the rates),
+    before anything runs or is written."""
+    _check_path(Path(path))
+    visual_decimation(dt_s, _decimation(dt_s, record_rate_hz), visual_rate_hz)
 
 
 def visual_decimation(dt_s: float, every: int, visual_rate_hz: float | None) -> int:
@@ -183,20 +192,13 @@ class Recorder:
               max_queued_blocks: int | None) -> "Recorder":
         every = _decimation(dt_s, record_rate_hz)
         visual_every = visual_decimation(dt_s, every, visual_rate_hz)
-        for name in telemetry.names:
-            if not _NAME.match(name):
-                raise InputError(f"aircraft name {name!r}: use letters, digits, '_', '.', '-' only")
+        check_topic_names(telemetry.names)
         _check_path(path)
         rate_hz = 1.0 / (dt_s * every)
         rows_per_block = max(1, round(rate_hz * FLUSH_INTERVAL_S))
         hello = {
             "path": str(path.resolve()),
-            "names": list(telemetry.names),
-            "leader_index": [int(i) for i in telemetry.leader_index],
-            "start_time_ns": metadata.start_time_ns,
-            "spans_m": {k: float(v) for k, v in metadata.spans_m.items()},
-            "phase_names": {k: list(v) for k, v in metadata.phase_names.items()},
-            "visual_every": visual_every,
+            **hello_fields(telemetry, metadata, visual_every),
             "metadata": {
                 **metadata.to_record(),
                 "dt_s": repr(float(dt_s)),
@@ -231,12 +233,7 @@ class Recorder:
 
     def _enlarge_pipe(self) -> None:
         # Whole blocks in the pipe: the writer reads them as it gets to them, the engine rarely queues.
-        block_bytes = self._slot.buffer.nbytes
-        try:
-            max_size = int(Path("/proc/sys/fs/pipe-max-size").read_text())
-            fcntl.fcntl(self._fd, _F_SETPIPE_SZ, min(max_size, max(1 << 20, 2 * block_bytes)))
-        except (OSError, ValueError):
-            pass
+        enlarge_pipe(self._fd, max(1 << 20, 2 * self._slot.buffer.nbytes))
 
     @property
     def path(self) -> Path:
@@ -289,9 +286,26 @@ class Recorder:
             if self._pending:
                 self._pump()
 
-    def event(self, t_s: float, level: LogLevel, message: str) -> None:
+    def event(self, t_s: float, level: LogLevel, message: str, aircraft: int | None = None) -> None:
         """Log an event at simulated time ``t_s`` (s) on ``/events``; written with the next block."""
         self._events.append((float(t_s), int(level), str(message)))
+
+    #: the recording is closed after the run's solo run, which it carries (jsbsim_wake.run_outputs)
+    serves_clients = False
+
+    def update(self, telemetry: Telemetry) -> None:
+        """:meth:`record` (the :class:`~jsbsim_wake.run_outputs.Output` protocol's name)."""
+        self.record(telemetry)
+
+    def close(self, end: OutputEnd | None = None) -> None:
+        """Write the solo run (if ``end`` carries one) and :meth:`finish` with ``end``'s reason and status."""
+        if end is None:
+            self.finish()
+            return
+        solo = end.solo
+        if solo is not None and solo.n and not self._finished:
+            self.solo(*(solo.data[:, :, solo.columns.index(c)] for c in (AC.T_S, AC.THRUST_N, AC.FUEL_FLOW_KG_S)))
+        self.finish(end.reason, end.status)
 
     def solo(self, t_s: np.ndarray, thrust_n: np.ndarray, fuel_flow_kg_s: np.ndarray) -> None:
         """Record the run's solo run (:mod:`jsbsim_wake.sim.solo`) on ``/aircraft/<name>/solo``, before :meth:`finish`.

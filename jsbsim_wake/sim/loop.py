@@ -62,6 +62,7 @@ from jsbsim_wake.metrics.history import History
 from jsbsim_wake.metrics.solo import SoloReference
 from jsbsim_wake.sim.run_summary import RunOptions, model_text
 from jsbsim_wake.sim.solo import SoloRun, flies_solo_run, fly_solo_run, measure_solo_reference, turbulent
+from jsbsim_wake.run_outputs import Output, OutputEnd, close_outputs
 from jsbsim_wake.sim.summary import RunEnd, RunSummary, SoloReferences, summarise
 from jsbsim_wake.sim.script import ScriptTables, TrailerScript
 from jsbsim_wake.sim.step_kernel import SENSE
@@ -127,17 +128,17 @@ class StepLoop:
         self._controller_labels = {i: controller_label(scenario, i) for i in self._factories}
         self._recorder = None
         self._stream = None
+        #: the open outputs (jsbsim_wake.run_outputs): recorder, MAVLink stream, live view, in that order
+        self._outputs: list[Output] = []
         self.scenario_sysids = {a.name: (a.sysid or i + 1) for i, a in enumerate(scenario.aircraft)}
         self.sysids = tuple(self.scenario_sysids.values())
         if options.stream is not None:
             # validates --sysid against the aircraft now, before anything runs
             self.sysids = options.stream.sysids([a.name for a in scenario.aircraft], self.scenario_sysids)
         if options.out_path is not None:
-            from jsbsim_wake.record import recorder
-            recorder._check_path(Path(options.out_path))
+            from jsbsim_wake.record.recorder import check_recording
+            check_recording(options.out_path, scenario.dt_s, options.record_rate_hz, options.visual_rate_hz)
             check_file(options.out_path, "out_path")   # permission bits are not enough (root, /proc)
-            every = recorder._decimation(scenario.dt_s, options.record_rate_hz)
-            recorder.visual_decimation(scenario.dt_s, every, options.visual_rate_hz)
         self._live = None
         self._live_process = None
         if options.live is not None:
@@ -164,6 +165,7 @@ class StepLoop:
         self._start_time_utc = datetime.now(timezone.utc)
         if options.live is not None:
             self._open_live()
+        self._list_outputs()
         n = len(scenario.aircraft)
         #: the built-in autopilots' controls of the step being sensed, (n, N_CTRL), columns CTL
         self.builtin_controls = np.zeros((n, N_CTRL))
@@ -259,6 +261,9 @@ class StepLoop:
                 self._stream = None
             raise
 
+    def _list_outputs(self) -> None:
+        self._outputs = [o for o in (self._recorder, self._stream, self._live) if o is not None]
+
     @property
     def live_url(self) -> str | None:
         """The address of the live Foxglove server (``ws://host:port``), if the run is served live."""
@@ -288,6 +293,7 @@ class StepLoop:
                                            record_rate_hz=opts.record_rate_hz,
                                            visual_rate_hz=opts.visual_rate_hz, writer=self._writer)
             self._writer = None
+        self._list_outputs()
 
     def _open_outputs_safely(self) -> None:
         try:
@@ -467,22 +473,17 @@ class StepLoop:
                 self._phase_events(t)
 
     def _phase_events(self, t: float) -> None:
-        ap, rec, sim = self.autopilots, self._recorder, self.sim
+        ap, sim = self.autopilots, self.sim
         for i in range(len(ap.phases)):
             phase = int(ap.phases[i])
             if phase != ap.prev_phases[i]:
                 ap.prev_phases[i] = phase
-                if self.steps > 0 and (rec is not None or self._live is not None or self._stream is not None):
+                if self.steps > 0 and self._outputs:
                     v = sim.vehicles[i]
                     names = (self.trailer_scripts[v.name].phase_names if v.name in self.trailer_scripts
                              else self.leader_script.phase_names)
-                    message = f"{v.name}: phase {names[phase]!r}"
-                    if rec is not None:
-                        rec.event(t, LogLevel.INFO, message)
-                    if self._live is not None:
-                        self._live.event(t, LogLevel.INFO, message)
-                    if self._stream is not None:     # the vehicle itself says it: no name needed
-                        self._stream.announce(i, f"phase {names[phase]!r}")
+                    for out in self._outputs:
+                        out.event(t, LogLevel.INFO, f"{v.name}: phase {names[phase]!r}", i)
 
     def _act(self, overrides: Mapping[int, np.ndarray] | None) -> None:
         sim, tel = self.sim, self.sim.telemetry
@@ -515,17 +516,14 @@ class StepLoop:
             pack_controls(controls, sim.io.arrays)
             if self._stream is not None:         # ground stations see them as OFFBOARD
                 self._stream.flown_by_user(flown)
-        if self._recorder is not None:
-            self._recorder.record(tel)
-        if self._stream is not None:
-            self._stream.update(tel)
+        for out in self._outputs:
+            out.update(tel)
+        if self._stream is not None:        # the ground stations' parameter changes, from the next step on
             for change in self._stream.take_changes():
                 self._apply_live_change(change, t)
         if self._replay is not None and self.steps in self._replay:
             for change in self._replay[self.steps]:
                 self.live_parameters.apply(change, t)
-        if self._live is not None:
-            self._live.update(tel)
         self.history.append(tel.aircraft)
         if self._not_finite:
             raise RunFault("diverged: a state is not a number", t)
@@ -590,16 +588,12 @@ class StepLoop:
         if self._writer is not None:       # never used (the run stopped before recording)
             self._writer.close()
             self._writer = None
-        if self._stream is not None:
-            self._stream.announce(None, f"run stopped: {reason}", LogLevel.INFO if ok else LogLevel.ERROR)
-            self._stream.close()
-        live = None
-        if self._live is not None:
-            self._live.event(t_end, LogLevel.INFO if ok else LogLevel.ERROR, f"run stopped: {reason}")
-            live = self._live.close()
-            self._live = None
-        elif self._live_process is not None:
-            self._live_process.close()
+        # the ground stations and the live view end with the run (their clients see it at once)
+        close_outputs(self._outputs, OutputEnd(reason, ok, t_end), serving_clients=True)
+        live = self._live.close() if self._live is not None else None     # idempotent: its statistics
+        self._stream = self._live = None
+        if self._live_process is not None:
+            self._live_process.close()          # a no-op once the live view has taken it
         self.reason, self.ok = reason, ok
         pool = self._pool
         if pool is not None:      # a clean run's FDMs fly again (its solo run first); a faulted run's are dropped
@@ -609,19 +603,15 @@ class StepLoop:
             self.solo_run = self._fly_solo_run()
         recorded = None
         if self._recorder is not None:
+            end = OutputEnd(reason, ok, t_end, status={"steps": str(self.steps),
+                                                        "user_steps": json.dumps(self.user_code()),
+                                                        "solo": self.solo_text()}, solo=self.solo_history)
             try:
-                if self.solo_run is not None and self.solo_run.steps:
-                    h = self.solo_run.history
-                    self._recorder.solo(h.data[:, :, h.columns.index(AC.T_S)],
-                                        h.data[:, :, h.columns.index(AC.THRUST_N)],
-                                        h.data[:, :, h.columns.index(AC.FUEL_FLOW_KG_S)])
-                self._recorder.event(t_end, LogLevel.INFO if ok else LogLevel.ERROR, f"run stopped: {reason}")
-                self._recorder.finish(reason, status={"steps": str(self.steps),
-                                                      "user_steps": json.dumps(self.user_code()),
-                                                      "solo": self.solo_text()})
+                close_outputs(self._outputs, end, serving_clients=False)
                 recorded = self.options.out_path
             except WakeError as exc:       # the recording failed late: say so, the run is not ok
                 reason, ok = (f"{reason}; {exc}" if not ok else str(exc)), False
+        self._outputs = []
         self.reason, self.ok = reason, ok
         # the run's own wall time (its stepping and its outputs), without its solo run
         wall_time_s = time.perf_counter() - self._wall0 - (self.solo_run.wall_time_s if self.solo_run else 0.0)
