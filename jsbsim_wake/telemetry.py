@@ -28,6 +28,8 @@ from enum import IntEnum
 import numpy as np
 import numpy.typing as npt
 
+from jsbsim_wake.physics.coupling_columns import DIAG
+
 
 class AC(IntEnum):
     """Columns of :attr:`Telemetry.aircraft` (one row per aircraft)."""
@@ -100,13 +102,11 @@ class AC(IntEnum):
     GAMMA_M2_S = 62         #: circulation of the aircraft's own wake, L / (rho V b'), m^2/s (0 at rest)
 
 
-class PAIR(IntEnum):
-    """Columns of :attr:`Telemetry.pairs` (receiver row, generator column)."""
-
-    TAU_S = 0               #: vortex age at the receiver's c.m., s
-    GAMMA_M2_S = 1          #: generator circulation, m^2/s
-    CORE_RADIUS_M = 2       #: core radius, m
-    FILAMENT_DIST_M = 3     #: distance from the receiver c.m. to the nearest filament, m
+#: Columns of :attr:`Telemetry.pairs` (receiver row, generator column): the coupling kernel's
+#: per-generator diagnostics, one enum (TAU_S: vortex age at the receiver's c.m., s; GAMMA_M2_S:
+#: generator circulation, m^2/s; CORE_RADIUS_M: core radius, m; FILAMENT_DIST_M: distance from the
+#: receiver c.m. to the nearest filament, m)
+PAIR = DIAG
 
 
 N_AC = len(AC)

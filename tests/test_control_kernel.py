@@ -47,9 +47,17 @@ def _cases() -> list[str]:
 
 def test_the_layouts_are_those_recorded(ref) -> None:
     # a renamed or moved column would make the replay meaningless
-    for key, enum in (("gain_columns", G), ("trim_columns", TR), ("state_columns", S),
+    for key, enum in (("gain_columns", G), ("state_columns", S),
                       ("command_columns", CMD), ("control_columns", CTL)):
         assert list(ref[key]) == [m.name for m in enum], key
+    # the trim columns were recorded elevator-first; they are read by name (_trim)
+    assert sorted(ref["trim_columns"]) == sorted(m.name for m in TR)
+
+
+def _trim(ref, case: str) -> np.ndarray:
+    """The case's recorded trim rows in today's column order (TR), by column name."""
+    recorded = [str(c) for c in ref["trim_columns"]]
+    return ref[f"{case}__trim"][:, [recorded.index(c.name) for c in TR]]
 
 
 def _windows(ref, case: str) -> list[str]:
@@ -59,7 +67,7 @@ def _windows(ref, case: str) -> list[str]:
 @pytest.mark.parametrize("case", _cases())
 def test_kernel_replays_the_python_autopilots(ref, case: str) -> None:
     roles, leader_index = ref[f"{case}__roles"], ref[f"{case}__leader_index"]
-    gains, trim, dt = ref[f"{case}__gains"], ref[f"{case}__trim"], float(ref[f"{case}__dt_s"])
+    gains, trim, dt = ref[f"{case}__gains"], _trim(ref, case), float(ref[f"{case}__dt_s"])
     read = [AC[c] for c in ref["read_columns"]]
     n = roles.shape[0]
     worst, steps, exact = 0.0, 0, 0
@@ -110,7 +118,7 @@ def test_script_tables_give_the_python_scripts_commands_and_phases(ref, case: st
 
 @pytest.mark.parametrize("case", _cases())
 def test_pack_gains_gives_the_gains_the_python_loops_used(ref, case: str, tmp_path: Path) -> None:
-    trims = [TrimPoint(**{c.name.lower(): float(row[c]) for c in TR}) for row in ref[f"{case}__trim"]]
+    trims = [TrimPoint(**{c.name.lower(): float(row[c]) for c in TR}) for row in _trim(ref, case)]
     sets = []
     for i, (text, role) in enumerate(zip(ref[f"{case}__gain_toml"], ref[f"{case}__roles"])):
         path = tmp_path / f"aircraft{i}.toml"

@@ -143,8 +143,8 @@ PID_LOOPS: dict[str, G] = {m.name[:-3].lower(): m for m in G if m.name.endswith(
 class TR(IntEnum):
     """Columns of ``trim`` (the fields of :class:`~.signals.TrimPoint`)."""
 
-    ELEVATOR = 0            #: normalised, -1..1
-    AILERON = 1
+    AILERON = 0             #: normalised, -1..1 (the order of CTL)
+    ELEVATOR = 1
     RUDDER = 2
     THROTTLE = 3            #: 0..1
     AIRSPEED_MPS = 4        #: true airspeed, m/s

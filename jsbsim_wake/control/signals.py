@@ -17,13 +17,14 @@ from jsbsim_wake.errors import InputError
 class TrimPoint:
     """The trimmed state the controllers work around (feed-forward).
 
-    ``elevator`` .. ``throttle`` are the normalised ``fcs/*-cmd-norm`` values
-    after JSBSim's trim.  JSBSim's trim puts the pitch trim into
+    ``aileron`` .. ``throttle`` are the normalised ``fcs/*-cmd-norm`` values
+    after JSBSim's trim, in the order of :class:`Controls` (and of the
+    controls' columns ``CTL``).  JSBSim's trim puts the pitch trim into
     ``fcs/pitch-trim-cmd-norm``, which stays set, so ``elevator`` is usually 0.
     """
 
-    elevator: float
     aileron: float
+    elevator: float
     rudder: float
     throttle: float
     airspeed_mps: float     #: true airspeed at trim, m/s
@@ -32,7 +33,7 @@ class TrimPoint:
     alpha_rad: float = 0.0  #: angle of attack at trim, rad
 
     def __post_init__(self) -> None:
-        for name in ("elevator", "aileron", "rudder", "throttle", "airspeed_mps",
+        for name in ("aileron", "elevator", "rudder", "throttle", "airspeed_mps",
                      "alt_m", "theta_rad", "alpha_rad"):
             if not math.isfinite(getattr(self, name)):
                 raise InputError(f"trim.{name}: must be finite, got {getattr(self, name)}")

@@ -10,7 +10,7 @@ from jsbsim_wake.jsbsim_io.properties import P, bind, read_si
 if TYPE_CHECKING:
     import jsbsim
 
-_TRIM_READ = (P.ELEVATOR_CMD, P.AILERON_CMD, P.RUDDER_CMD, P.THROTTLE_CMD.at(0),
+_TRIM_READ = (P.AILERON_CMD, P.ELEVATOR_CMD, P.RUDDER_CMD, P.THROTTLE_CMD.at(0),
               P.VTAS_FPS, P.ALT_SL_FT, P.THETA_RAD, P.ALPHA_RAD)
 
 
@@ -21,5 +21,5 @@ def capture_trim(fdm: jsbsim.FGFDMExec) -> TrimPoint:
     """
     nodes = bind(fdm, _TRIM_READ)
     r = [read_si(nodes, p) for p in _TRIM_READ]
-    return TrimPoint(elevator=r[0], aileron=r[1], rudder=r[2], throttle=r[3],
+    return TrimPoint(aileron=r[0], elevator=r[1], rudder=r[2], throttle=r[3],
                      airspeed_mps=r[4], alt_m=r[5], theta_rad=r[6], alpha_rad=r[7])

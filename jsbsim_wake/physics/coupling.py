@@ -31,13 +31,14 @@ from __future__ import annotations
 import math
 from collections.abc import Sequence
 from dataclasses import dataclass
-from enum import IntEnum
 from typing import NamedTuple
 
 import numpy as np
 from numba import njit
 
 from jsbsim_wake.errors import InputError
+from jsbsim_wake.physics.coupling_columns import (DIAG, DIAG_SIZE, GEN, GEN_STATE_SIZE, OUT,  # noqa: F401 (re-exported)
+                                                 OUT_GRADIENTS, OUT_RATES, OUT_SIZE, OUT_WIND, RX)
 from jsbsim_wake.physics.averaging import GRADIENT_NAMES, Weighting, combine, weight_coefficients
 from jsbsim_wake.physics.frames import R_b_from_ned, R_w_from_b, matmul3, matmul3_T_into
 from jsbsim_wake.physics.geometry import (Geometry, effective_tips_b, gradient_lengths_m,
@@ -45,66 +46,6 @@ from jsbsim_wake.physics.geometry import (Geometry, effective_tips_b, gradient_l
 from jsbsim_wake.physics.line_integrals import line_moments
 from jsbsim_wake.physics.vortex import VortexSpec, core_parameters
 
-class RX(IntEnum):
-    """Columns of the receiver state row passed to :func:`evaluate` (m, rad)."""
-
-    N_M = 0
-    E_M = 1
-    D_M = 2
-    PHI_RAD = 3
-    THETA_RAD = 4
-    PSI_RAD = 5
-
-
-class GEN(IntEnum):
-    """Columns of the generator state rows passed to :func:`evaluate` (m, rad, m/s, m^2/s)."""
-
-    N_M = 0
-    E_M = 1
-    D_M = 2
-    PHI_RAD = 3
-    THETA_RAD = 4
-    PSI_RAD = 5
-    ALPHA_RAD = 6
-    BETA_RAD = 7
-    AIRSPEED_MPS = 8
-    GAMMA_M2_S = 9
-
-
-class DIAG(IntEnum):
-    """Columns of the per-generator diagnostics written by :func:`evaluate`."""
-
-    TAU_S = 0
-    GAMMA_M2_S = 1
-    CORE_RADIUS_M = 2
-    FILAMENT_DIST_M = 3
-
-
-class OUT(IntEnum):
-    """Layout of the result vector written by :func:`evaluate`: wind_b, gradients, rates."""
-
-    WIND_BX_MPS = 0
-    WIND_BY_MPS = 1
-    WIND_BZ_MPS = 2
-    DWX_DY_PER_S = 3
-    DWX_DZ_PER_S = 4
-    DWY_DX_PER_S = 5
-    DWY_DZ_PER_S = 6
-    DWZ_DX_PER_S = 7
-    DWZ_DY_PER_S = 8
-    P_RAD_S = 9
-    Q_RAD_S = 10
-    R_RAD_S = 11
-
-
-GEN_N, GEN_E, GEN_D, GEN_PHI, GEN_THETA, GEN_PSI, GEN_ALPHA, GEN_BETA, GEN_V, GEN_GAMMA = (int(c) for c in GEN)
-GEN_STATE_SIZE = len(GEN)
-DIAG_TAU, DIAG_GAMMA, DIAG_RC, DIAG_DIST = (int(c) for c in DIAG)
-DIAG_SIZE = len(DIAG)
-OUT_WIND = slice(OUT.WIND_BX_MPS, OUT.WIND_BZ_MPS + 1)
-OUT_GRADIENTS = slice(OUT.DWX_DY_PER_S, OUT.DWZ_DY_PER_S + 1)
-OUT_RATES = slice(OUT.P_RAD_S, OUT.R_RAD_S + 1)
-OUT_SIZE = len(OUT)
 
 
 class Lines(NamedTuple):
@@ -430,5 +371,5 @@ def effective_wake(receiver: ReceiverState, generators: Sequence[GeneratorState]
     diag = np.empty((len(generators), DIAG_SIZE))
     tables.evaluate(rx_state, gen_state, gen_tips, out, diag)
     return WakeResult(out[OUT_WIND].copy(), out[OUT_GRADIENTS].copy(), out[OUT_RATES].copy(),
-                      diag[:, DIAG_TAU].copy(), diag[:, DIAG_GAMMA].copy(),
-                      diag[:, DIAG_RC].copy(), diag[:, DIAG_DIST].copy())
+                      diag[:, DIAG.TAU_S].copy(), diag[:, DIAG.GAMMA_M2_S].copy(),
+                      diag[:, DIAG.CORE_RADIUS_M].copy(), diag[:, DIAG.FILAMENT_DIST_M].copy())
