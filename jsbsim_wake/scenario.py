@@ -26,9 +26,11 @@ from jsbsim_wake import validation as v
 from jsbsim_wake.coupling_case import parse_model
 from jsbsim_wake.errors import InputError
 from jsbsim_wake.physics.coupling import CouplingModel
+from jsbsim_wake.physics.edr import edr_from_intensity
 from jsbsim_wake.physics.path_wake import DecayLaw, DecayParameters, NearField, PathWakeConfig
 from jsbsim_wake.physics.turbulence.milspec import Spectrum
 from jsbsim_wake.physics.turbulence.shared import SharedTurbulenceConfig, TurbulenceFieldMode
+from jsbsim_wake.physics.wind_profile import WindProfileConfig, WindProfileKind, parse_wind_profile
 from jsbsim_wake.tomlfile import bundled, read_named_toml
 
 DEFAULT_DT_S = 1.0 / 120.0
@@ -144,6 +146,14 @@ class Atmosphere:
     (:mod:`jsbsim_wake.physics.turbulence`) from the same severity, 20 ft wind
     and seed, with ``turbulence_spectrum`` and ``turbulence_resolution_m``
     (finest grid spacing, m; default the smallest span / 6).
+
+    The weather of the long-lived wake (:mod:`jsbsim_wake.physics.path_wake.decay`):
+    ``edr_m2_s3`` the eddy dissipation rate (None: from the shared field's
+    intensity when it is on, else 0, quiescent air), ``brunt_vaisala_per_s``
+    the Brunt-Vaisala frequency (0: neutral), ``ground_height_m`` the
+    elevation of the flat ground (MSL; heights of the wind profile are above
+    it), ``wind_profile`` the mean wind against height
+    (:mod:`jsbsim_wake.physics.wind_profile`; None: ``wind_ned_mps`` at every height).
     """
 
     wind_ned_mps: tuple[float, float, float] = (0.0, 0.0, 0.0)
@@ -154,6 +164,30 @@ class Atmosphere:
     turbulence_field: TurbulenceFieldMode = TurbulenceFieldMode.JSBSIM
     turbulence_spectrum: Spectrum = Spectrum.VON_KARMAN
     turbulence_resolution_m: float | None = None
+    edr_m2_s3: float | None = None
+    brunt_vaisala_per_s: float = 0.0
+    ground_height_m: float = 0.0
+    wind_profile: WindProfileConfig | None = None
+
+    def mean_wind_profile(self) -> WindProfileConfig:
+        """The mean wind against height above the ground (constant ``wind_ned_mps`` unless a profile is given)."""
+        if self.wind_profile is not None:
+            return self.wind_profile
+        return WindProfileConfig(WindProfileKind.CONSTANT, self.wind_ned_mps)
+
+    def wake_edr_m2_s3(self, altitude_m: float) -> float:
+        """eps for the wake's decay at ``altitude_m`` (m, the height the turbulence's intensities use).
+
+        The scenario's ``edr_m2_s3`` when given; else the shared field's, from its
+        intensities there (:func:`~jsbsim_wake.physics.edr.edr_from_intensity`);
+        else 0 (quiescent air).
+        """
+        if self.edr_m2_s3 is not None:
+            return self.edr_m2_s3
+        shared = self.shared_turbulence()
+        if shared is None:
+            return 0.0
+        return edr_from_intensity(shared.intensity(altitude_m))
 
     @property
     def jsbsim_turbulence(self) -> Turbulence:
@@ -198,7 +232,7 @@ _TOP = ("name", "description", "duration_s", "dt_s", "wake", "wake_path", "origi
         "atmosphere", "limits", "aircraft_dir", "aircraft")
 _WAKE_PATH = ("sample_interval_s", "history_s", "descent", "decay", "decay_a", "decay_radius_star",
               "decay_nu1_star", "decay_nu2_star", "decay_t2_star", "merge_ratio", "cull_distance_m",
-              "near_field")
+              "near_field", "ground")
 _AIRCRAFT = ("name", "model", "role", "leader", "sysid", "gains", "airspeed_mps", "heading_deg",
              "altitude_m", "unit", "start", "geometry", "script", "controller", "reference")
 _GEOMETRY = ("span_m", "mean_chord_m", "sweep_deg", "dihedral_deg", "x_ac_m", "z_ac_m",
@@ -288,7 +322,8 @@ def _wake_path(obj: Any) -> PathWakeConfig:
         merge_ratio=v.number(w.get("merge_ratio", d.merge_ratio), "wake_path.merge_ratio",
                              exclusive_minimum=0.0, maximum=2.0),
         cull_distance_m=num("cull_distance_m", d.cull_distance_m),
-        near_field=v.enum(w.get("near_field", d.near_field.value), "wake_path.near_field", NearField))
+        near_field=v.enum(w.get("near_field", d.near_field.value), "wake_path.near_field", NearField),
+        ground=v.boolean(w.get("ground", d.ground), "wake_path.ground"))
 
 
 def _check_sorted(phases, path: str) -> None:
@@ -365,8 +400,10 @@ def _atmosphere(atm: Any) -> Atmosphere:
                          "models; with turbulence_field = \"shared\" leave it out (or use milspec/tustin, "
                          "whose severity and 20 ft wind set the shared field)")
     resolution = atm.get("turbulence_resolution_m")
+    wind = tuple(v.vector(atm.get("wind_ned_mps", [0, 0, 0]), "atmosphere.wind_ned_mps", 3))
+    edr = atm.get("edr_m2_s3")
     atmosphere = Atmosphere(
-        wind_ned_mps=tuple(v.vector(atm.get("wind_ned_mps", [0, 0, 0]), "atmosphere.wind_ned_mps", 3)),  # type: ignore[arg-type]
+        wind_ned_mps=wind,  # type: ignore[arg-type]
         turbulence=turbulence,
         turbulence_severity=v.integer(atm.get("turbulence_severity", 0), "atmosphere.turbulence_severity",
                                       choices=range(8)),
@@ -377,7 +414,14 @@ def _atmosphere(atm: Any) -> Atmosphere:
         turbulence_spectrum=v.enum(atm.get("turbulence_spectrum", "von_karman"),
                                    "atmosphere.turbulence_spectrum", Spectrum),
         turbulence_resolution_m=None if resolution is None else v.number(
-            resolution, "atmosphere.turbulence_resolution_m", exclusive_minimum=0.0, maximum=100.0))
+            resolution, "atmosphere.turbulence_resolution_m", exclusive_minimum=0.0, maximum=100.0),
+        edr_m2_s3=None if edr is None else v.number(edr, "atmosphere.edr_m2_s3", minimum=0.0, maximum=1.0),
+        brunt_vaisala_per_s=v.number(atm.get("brunt_vaisala_per_s", 0.0), "atmosphere.brunt_vaisala_per_s",
+                                     minimum=0.0, maximum=0.1),
+        ground_height_m=v.number(atm.get("ground_height_m", 0.0), "atmosphere.ground_height_m",
+                                 minimum=-400.0, maximum=9000.0),
+        wind_profile=None if "wind_profile" not in atm else parse_wind_profile(
+            atm["wind_profile"], wind, "wind_ned_mps" in atm))
     atmosphere.shared_turbulence()    # validates the shared field's settings
     return atmosphere
 
@@ -391,7 +435,8 @@ def parse_scenario(doc: Any, *, name: str, source_text: str = "", source_path: s
     atm = v.mapping(d.get("atmosphere", {}), "atmosphere")
     v.check_keys(atm, "atmosphere", ("wind_ned_mps", "turbulence", "turbulence_severity",
                                      "turbulence_wind_20ft_mps", "seed", "turbulence_field",
-                                     "turbulence_spectrum", "turbulence_resolution_m"))
+                                     "turbulence_spectrum", "turbulence_resolution_m", "edr_m2_s3",
+                                     "brunt_vaisala_per_s", "ground_height_m", "wind_profile"))
     lim = v.mapping(d.get("limits", {}), "limits")
     v.check_keys(lim, "limits", ("max_separation_m", "max_alpha_deg", "min_airspeed_fraction",
                                  "max_airspeed_fraction", "min_agl_m", "live_ramp_mps"))

@@ -20,10 +20,15 @@ class DecayLaw(str, Enum):
     """Circulation decay against vortex age."""
 
     NONE = "none"   #: Gamma = Gamma0 for ever
-    P2P = "p2p"     #: the two-phase form of Holzaepfel 2003 (module docstring)
+    P2P = "p2p"     #: the two-phase form of Holzaepfel 2003 (module docstring), fixed parameters
+    #: the same form with the onset of rapid decay T2* set by the eddy dissipation rate and the
+    #: stratification (:mod:`~jsbsim_wake.physics.path_wake.decay`); per node, its parameters come
+    #: from :func:`~jsbsim_wake.physics.path_wake.decay.weather_decay_parameters` and are
+    #: evaluated by :func:`decay_factor` with the P2P code
+    P2P_WEATHER = "p2p_weather"
 
 
-DECAY_CODE: dict[DecayLaw, int] = {DecayLaw.NONE: 0, DecayLaw.P2P: 1}
+DECAY_CODE: dict[DecayLaw, int] = {DecayLaw.NONE: 0, DecayLaw.P2P: 1, DecayLaw.P2P_WEATHER: 2}
 
 
 class NearField(str, Enum):
@@ -74,6 +79,8 @@ class PathWakeConfig:
     merge_ratio:       far chords are at most this times their distance to the receiver.
     cull_distance_m:   chords farther than this from the receiver are dropped.
     near_field:        how the filaments end at the generator (:class:`NearField`).
+    ground:            the ground (flat, at ``[atmosphere] ground_height_m``) and the vortices'
+                       images on (:mod:`.transport`); off, the ground is far away (as before).
     """
 
     sample_interval_s: float = 0.1
@@ -84,6 +91,7 @@ class PathWakeConfig:
     merge_ratio: float = 1.0
     cull_distance_m: float = 2000.0
     near_field: NearField = NearField.LIFTING_LINE
+    ground: bool = False
 
     def __post_init__(self) -> None:
         for name in ("sample_interval_s", "history_s", "merge_ratio", "cull_distance_m"):
