@@ -161,7 +161,7 @@ def onset_time_star(eps_star, n_star):
     if t20 < 0.0:
         # strong turbulence (eps* > 0.748: T_S* < 1): the rapid decay starts at emission, not before
         t20 = 0.0
-    if n_star > 0.0:
+    if n_star > 0.0 and t20 > 0.0:
         t20 *= math.exp(-P2P_STRATIFICATION_RATE * t20 * n_star)
     return t20
 
