@@ -59,6 +59,32 @@ Which keys give today's behaviour: ``[wake_path] decay = "p2p"`` (the default)
 with the ``decay_*`` keys evaluates the fixed-parameter law exactly as before
 and ignores ``edr_m2_s3`` and ``brunt_vaisala_per_s``; ``decay = "none"`` keeps
 Gamma0.  ``decay = "p2p_weather"`` is the law of this module.
+
+**Defaults and their sources** (README-ready).  The long-lived wake is carried
+by the mean wind at each vortex's own height (``[atmosphere.wind_profile]``:
+by default the constant ``wind_ned_mps``; ``power`` and ``log`` need their
+``exponent`` or ``roughness_length_m``, which depend on terrain and stability
+and have no default, and take ``wind_ned_mps`` at ``reference_height_m``,
+default 10 m, the standard exposure of surface wind, WMO-No. 8; ``table`` rows
+of height, north, east, down are interpolated linearly).  Each vortex also
+moves under the other's induction, descending at w0 = Gamma0 / (2 pi b0) out of
+ground effect, and, with ``[wake_path] ground = true`` (default false: the
+ground far away, as before), under the images of both over flat ground at
+``[atmosphere] ground_height_m`` (default 0 m, JSBSim's default terrain): an
+inviscid pair stops descending at (4/b0^2 + 1/z0^2)^(-1/2), about b0/2, and
+spreads, and an upwind vortex stalls where the crosswind equals Gamma/(4 pi z).
+``decay = "p2p"`` (default) keeps the fixed two-phase law and today's numbers;
+``decay = "p2p_weather"`` takes the onset of rapid decay from eps* = (eps b0)^(1/3)
+/ w0 and N* = N t0 (P2P, Holzaepfel 2003: Sarpkaya's 2000 demise time less one
+t0, 5 t0 in quiescent air, times exp(-0.185 T20* N*)).  eps is
+``[atmosphere] edr_m2_s3``, else the shared turbulence field's, eps = 0.712
+sigma^3 / L (the von Karman inertial subrange with Kolmogorov's C = 1.5, Pope
+2000), else 0; N is ``brunt_vaisala_per_s`` (default 0, neutral).  The other
+decay constants (A = 1, R* = 0.25, nu1* = 0.001, nu2* = 0.02) are this
+project's representative values, not P2P's fitted ones, which this work could
+not retrieve.  Not modelled: rebound from secondary vorticity, P2P's
+in-ground-effect decay and shear tilting beyond the advection of each vortex
+at its own height.  A node below 1 % of its Gamma0 is dropped.
 """
 
 from __future__ import annotations

@@ -6,7 +6,11 @@ Seen from behind, looking along the flight direction, circulation is
 counterclockwise positive: the right-tip vortex has Gamma_R = +Gamma and the
 left-tip vortex Gamma_L = -Gamma (README, Conventions: air rises outboard of
 each tip and sinks inboard).  The lateral axis in NED is
-``lateral = normalize(along x up)`` (:func:`lateral_axis_ned`).
+``lateral = normalize(along x up)`` (:func:`lateral_axis_ned`).  The cross plane
+is the vertical plane normal to the filament's horizontal direction; for a
+filament that climbs or descends at gamma the true normal plane differs by
+that angle, and the induced speeds by a factor cos gamma (0.14 % on a 3 deg
+glide path), which is neglected.
 
 **Velocity of each vortex** (:func:`pair_rates`), the sum of
 
