@@ -225,7 +225,7 @@ def parse_wind_profile(obj: Any, wind_ned_mps: Sequence[float], wind_given: bool
 
 # ----------------------------------------------------------------------------- kernels
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def _shape(profile, height_m):
     """(s, ds/dh) of the power and log laws: W = s W_ref, dW/dh = ds/dh W_ref (1/m)."""
     code = profile.code
@@ -242,7 +242,7 @@ def _shape(profile, height_m):
     return math.log(height_m / z0) / den, 1.0 / (height_m * den)
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def _table_segment(table, height_m):
     """Index i of the row below h (clamped to [0, n - 2]) and the fraction in [0, 1] towards row i + 1."""
     n = table.shape[0]
@@ -261,7 +261,7 @@ def _table_segment(table, height_m):
     return lo, (height_m - table[lo, 0]) / (table[lo + 1, 0] - table[lo, 0])
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def wind_ned_at_height(profile, height_m):
     """Mean wind W(h) (north, east, down), m/s, at ``height_m`` above the ground (m).
 
@@ -282,7 +282,7 @@ def wind_ned_at_height(profile, height_m):
     return s * w[0], s * w[1], s * w[2]
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def wind_shear_ned_per_s(profile, height_m):
     """dW/dh (north, east, down) per metre of height, 1/s, at ``height_m`` (m, up).
 

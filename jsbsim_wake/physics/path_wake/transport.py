@@ -129,7 +129,7 @@ def _kernel(py, pz, yj, zj, gj, c):
     return -gj * dz / den, gj * dy / den
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def induced_velocities(state, gamma_right, gamma_left, ground):
     """Induced (no wind) velocities (vy_R, vz_R, vy_L, vz_L), m/s, of the pair in ``state`` (4,).
 
@@ -159,7 +159,7 @@ def induced_velocities(state, gamma_right, gamma_left, ground):
     return vyr, vzr, vyl, vzl
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def pair_rates(state, gamma_right, gamma_left, ground, profile, lateral_ned, rates):
     """d(state)/dt (4,), m/s, into ``rates`` for the cross-plane state ``state`` (4,).
 
@@ -219,7 +219,7 @@ def integrate_pair(state0, gamma_right, gamma_left, ground, profile, lateral_ned
             out[k + 1, j] = s[j]
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def node_velocities_ned(state, gamma_right, gamma_left, ground, profile, lateral_ned, out):
     """A node's right (out[0]) and left (out[1]) velocities, NED, m/s: the full 3-D mean wind at
     each vortex's height plus its induced velocity along the lateral axis and up.
