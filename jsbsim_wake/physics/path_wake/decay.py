@@ -36,15 +36,15 @@ eps* <= 0.0235 and the stratification factor exp(-0.185 T20* N*)) only as an
 independent public restatement of Holzaepfel 2003 (a contrail code that cites
 it), not the paper's page; they are transcribed here from that restatement and
 are consistent with it at every branch point.  The effective viscosities nu1*,
-nu2* and the constants A, R* of the P2P fits (Holzaepfel 2003, Table 1 and
-Eqs. 9-10) could not be retrieved: the weather law keeps the scenario's
+nu2* and the constants A, R* of the P2P fits (Holzaepfel 2003; Holzaepfel
+2006) could not be retrieved: the weather law keeps the scenario's
 ``decay_a``, ``decay_radius_star``, ``decay_nu1_star``, ``decay_nu2_star``
 (:class:`~jsbsim_wake.physics.path_wake.config.DecayParameters`, whose defaults
 are this project's representative values, not P2P's fitted ones) and replaces
 only T2* by :func:`onset_time_star`.  Ground proximity changes the decay
-(Holzaepfel & Steen, AIAA J. 45(1), 2007, doi:10.2514/1.23917: in ground effect the rapid decay
-progresses more slowly); its parameters could not be retrieved either, so the
-out-of-ground-effect law applies everywhere.
+(Holzaepfel & Steen, AIAA J. 45(1), 2007, doi:10.2514/1.23917: in ground
+effect the rapid decay progresses more slowly); its parameters could not be
+retrieved either, so the out-of-ground-effect law applies everywhere.
 
 **Core growth** (:func:`core_radius_m`).  The same two Lamb-Oseen vortices give
 the radius of peak tangential speed, r_c^2 = r_c0^2 + 4 alpha nu t with
