@@ -27,7 +27,8 @@ from jsbsim_wake.coupling_case import parse_model
 from jsbsim_wake.errors import InputError
 from jsbsim_wake.physics.coupling import CouplingModel
 from jsbsim_wake.physics.edr import edr_from_intensity
-from jsbsim_wake.physics.path_wake import DecayLaw, DecayParameters, NearField, PathWakeConfig
+from jsbsim_wake.physics.path_wake import DecayLaw, DecayParameters, NearField, PathWakeConfig, VortexMotion
+from jsbsim_wake.physics.path_wake.config import DEFAULT_GROUND_HISTORY_S, DEFAULT_HISTORY_S
 from jsbsim_wake.physics.turbulence.milspec import Spectrum
 from jsbsim_wake.physics.turbulence.shared import SharedTurbulenceConfig, TurbulenceFieldMode
 from jsbsim_wake.physics.wind_profile import WindProfileConfig, WindProfileKind, parse_wind_profile
@@ -121,6 +122,9 @@ class AircraftConfig:
     #: ``"package.module:factory"`` of a Python controller that flies this aircraft
     #: instead of the built-in autopilot (see :mod:`jsbsim_wake.sim.controllers`)
     controller: str | None = None
+    #: flap command 0..1 held from the trim on (None: the model's own); airliners trim on approach
+    #: only with flaps (NOTES: B747, 737 and others at 0.5)
+    flaps: float | None = None
 
 
 @dataclass(frozen=True)
@@ -232,9 +236,10 @@ _TOP = ("name", "description", "duration_s", "dt_s", "wake", "wake_path", "origi
         "atmosphere", "limits", "aircraft_dir", "aircraft")
 _WAKE_PATH = ("sample_interval_s", "history_s", "descent", "decay", "decay_a", "decay_radius_star",
               "decay_nu1_star", "decay_nu2_star", "decay_t2_star", "merge_ratio", "cull_distance_m",
-              "near_field", "ground")
+              "near_field", "ground", "motion", "fine_age_s", "coarse_interval_s")
 _AIRCRAFT = ("name", "model", "role", "leader", "sysid", "gains", "airspeed_mps", "heading_deg",
-             "altitude_m", "unit", "start", "geometry", "script", "controller", "reference")
+             "altitude_m", "unit", "start", "geometry", "script", "controller", "reference",
+             "flaps")
 _GEOMETRY = ("span_m", "mean_chord_m", "sweep_deg", "dihedral_deg", "x_ac_m", "z_ac_m",
              "body_aft_m", "body_fwd_m", "body_half_height_m", "span_factor")
 _CONTROLLER_REF = re.compile(r"^[A-Za-z_][A-Za-z0-9_]*(\.[A-Za-z_][A-Za-z0-9_]*)*:[A-Za-z_][A-Za-z0-9_]*$")
@@ -312,9 +317,12 @@ def _wake_path(obj: Any) -> PathWakeConfig:
                              nu1_star=num("decay_nu1_star", dp.nu1_star),
                              nu2_star=num("decay_nu2_star", dp.nu2_star),
                              t2_star=num("decay_t2_star", dp.t2_star))
+    ground = v.boolean(w.get("ground", d.ground), "wake_path.ground")
+    # an approach or landing study (the ground on) keeps minutes of wake by default
+    history_default = DEFAULT_GROUND_HISTORY_S if ground else DEFAULT_HISTORY_S
     return PathWakeConfig(
         sample_interval_s=num("sample_interval_s", d.sample_interval_s),
-        history_s=v.number(w.get("history_s", d.history_s), "wake_path.history_s",
+        history_s=v.number(w.get("history_s", history_default), "wake_path.history_s",
                            exclusive_minimum=0.0, maximum=600.0),
         descent=v.boolean(w.get("descent", d.descent), "wake_path.descent"),
         decay=v.enum(w.get("decay", d.decay.value), "wake_path.decay", DecayLaw),
@@ -323,7 +331,10 @@ def _wake_path(obj: Any) -> PathWakeConfig:
                              exclusive_minimum=0.0, maximum=2.0),
         cull_distance_m=num("cull_distance_m", d.cull_distance_m),
         near_field=v.enum(w.get("near_field", d.near_field.value), "wake_path.near_field", NearField),
-        ground=v.boolean(w.get("ground", d.ground), "wake_path.ground"))
+        ground=ground,
+        motion=v.enum(w.get("motion", d.motion.value), "wake_path.motion", VortexMotion),
+        fine_age_s=num("fine_age_s", d.fine_age_s),
+        coarse_interval_s=num("coarse_interval_s", d.coarse_interval_s))
 
 
 def _check_sorted(phases, path: str) -> None:
@@ -340,6 +351,7 @@ def _aircraft(obj: Any, path: str) -> AircraftConfig:
     if not name or not all(c.isalnum() or c in "_-." for c in name):
         raise InputError(f"{v.join(path, 'name')}: use letters, digits, '_', '-', '.', got {name!r}")
     model = v.string(v.get(a, "model", path), v.join(path, "model"))
+    flaps = None if "flaps" not in a else v.number(a["flaps"], v.join(path, "flaps"), minimum=0.0, maximum=1.0)
     role = v.enum(v.get(a, "role", path), v.join(path, "role"), Role)
     sysid = a.get("sysid")
     if sysid is not None:
@@ -362,7 +374,7 @@ def _aircraft(obj: Any, path: str) -> AircraftConfig:
             if key in a:
                 raise InputError(f"{v.join(path, key)}: only trailers have a {key}")
         return AircraftConfig(
-            name=name, model=model, role=role, sysid=sysid, gains=gains, geometry=geometry,
+            name=name, model=model, role=role, sysid=sysid, gains=gains, geometry=geometry, flaps=flaps,
             controller=controller,
             airspeed_mps=v.number(v.get(a, "airspeed_mps", path), v.join(path, "airspeed_mps"),
                                   exclusive_minimum=0.0, maximum=400.0),
@@ -375,7 +387,7 @@ def _aircraft(obj: Any, path: str) -> AircraftConfig:
         if key in a:
             raise InputError(f"{v.join(path, key)}: a trailer takes its leader's {key}")
     return AircraftConfig(
-        name=name, model=model, role=role, sysid=sysid, gains=gains, geometry=geometry,
+        name=name, model=model, role=role, sysid=sysid, gains=gains, geometry=geometry, flaps=flaps,
         controller=controller,
         leader=v.string(v.get(a, "leader", path), v.join(path, "leader")),
         unit=v.enum(v.get(a, "unit", path, "span"), v.join(path, "unit"), OffsetUnit),

@@ -24,6 +24,36 @@ def _clean(value: Any) -> Any:
     return value
 
 
+#: ages at which ``inspect`` reports each generator's circulation, s
+REPORT_AGES_S = (30.0, 60.0, 120.0, 180.0)
+
+
+def wake_vortices(run: Run) -> dict[str, Any]:
+    """Each generator's Gamma0, b0, w0 and Gamma at :data:`REPORT_AGES_S` of age, from its last
+    ``/aircraft/<name>/vortices`` message (path mode; {} otherwise).
+
+    Gamma0 and b0 are the circulation and the tip spacing at age 0 (the generator now), w0 =
+    Gamma0 / (2 pi b0); Gamma at an age is the recorded one there (linear between samples; None
+    beyond the oldest node kept)."""
+    import numpy as np
+    out: dict[str, Any] = {}
+    for name, messages in run.vortices.items():
+        t_s, f = messages[-1]
+        if f["age_s"].size == 0:
+            continue
+        gamma0 = float(f["gamma_right_m2_s"][0])
+        b0 = math.dist((f["right_n_m"][0], f["right_e_m"][0], f["right_d_m"][0]),
+                       (f["left_n_m"][0], f["left_e_m"][0], f["left_d_m"][0]))
+        ages = f["age_s"]
+        gamma = 0.5 * (f["gamma_right_m2_s"] + f["gamma_left_m2_s"])
+        at = {f"{a:g}": (float(np.interp(a, ages, gamma)) if a <= ages[-1] + 1e-9 else None)
+              for a in REPORT_AGES_S}
+        out[name] = {"t_s": t_s, "gamma0_m2_s": gamma0, "b0_m": b0,
+                     "w0_mps": gamma0 / (2.0 * math.pi * b0) if b0 > 0 else None,
+                     "oldest_age_s": float(ages[-1]), "gamma_at_age_m2_s": at}
+    return out
+
+
 def summary(run: Run) -> dict[str, Any]:
     """The ``--json`` document."""
     return _clean({
@@ -34,6 +64,7 @@ def summary(run: Run) -> dict[str, Any]:
         "topics": run.counts,
         "metrics": run_metrics(run),
         "user_code": run.user_code,
+        "wake_vortices": wake_vortices(run),
     })
 
 
@@ -67,6 +98,11 @@ def _text(run: Run, doc: dict[str, Any]) -> str:
             lines.append(
                 f"  station keeping RMS {name} '{phase}': {rms['total_m']:.3f} m "
                 f"(x {rms['x_m']:.3f}, y {rms['y_m']:.3f}, z {rms['z_m']:.3f}) over {rms['duration_s']:.2f} s")
+    for name, w in doc.get("wake_vortices", {}).items():
+        ages = ", ".join(f"{a} s {_fmt(g, 'm^2/s', 1)}" for a, g in w["gamma_at_age_m2_s"].items())
+        lines.append(f"  wake of {name} (t = {w['t_s']:.1f} s): Gamma0 {_fmt(w['gamma0_m2_s'], 'm^2/s', 1)}, "
+                     f"b0 {_fmt(w['b0_m'], 'm')}, w0 {_fmt(w['w0_mps'], 'm/s', 3)}; Gamma at age {ages} "
+                     f"(oldest node {w['oldest_age_s']:.0f} s)")
     solo = m["change_against_solo"]
     if not run.rows:
         lines.append("  thrust / fuel flow against solo: no steps")

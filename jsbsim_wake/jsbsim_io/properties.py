@@ -218,6 +218,9 @@ class P:
                         required=False)
     GEAR_CMD = Prop("gear/gear-cmd-norm", Unit.NORM, _RW, "landing gear command, 0 up .. 1 down",
                     required=False)
+    FLAP_CMD = Prop("fcs/flap-cmd-norm", Unit.NORM, _RW, "flap command, 0 up .. 1 fully down "
+                    "(airliners trim on approach only with flaps: NOTES)", required=False)
+    MASS_LB = Prop("inertia/weight-lbs", Unit.LB, _R, "the aircraft's weight (mass in lb)")
     MIXTURE_CMD = Prop("fcs/mixture-cmd-norm[{i}]", Unit.NORM, _RW,
                        "mixture command of engine i (piston engines)", required=False)
 

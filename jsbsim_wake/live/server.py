@@ -146,7 +146,20 @@ def _declare_channels(hello: dict[str, Any], context: Any) -> tuple[list[Any], A
         channels.append(foxglove.Channel(topic, message_encoding=message_encoding(SchemaName(schema)),
                                          schema=foxglove.Schema(name=name, encoding=encoding, data=data),
                                          context=context).base)
+    # issue 23: the path wake's centrelines (declared for every aircraft; straight mode sends none)
+    from jsbsim_wake.record import vortices
+    for topic, schema in ([(vortices.vortices_topic(n), SchemaName.VORTICES) for n in layout.names]
+                          + [(vortices.SCENE_VORTICES_TOPIC, SchemaName.SCENE_UPDATE)]):
+        name, encoding, data = schema_record(schema)
+        VORTEX_CHANNELS[topic] = len(channels)
+        channels.append(foxglove.Channel(topic, message_encoding=message_encoding(schema),
+                                         schema=foxglove.Schema(name=name, encoding=encoding, data=data),
+                                         context=context).base)
     return channels, LiveEncoder(layout), layout
+
+
+#: channel index of each vortices topic (filled by :func:`_declare_channels`)
+VORTEX_CHANNELS: dict[str, int] = {}
 
 
 def _serve_run(stdin: BinaryIO, channels: list[Any], encoder: Any, layout: Any) -> int:
@@ -183,6 +196,16 @@ def _serve_run(stdin: BinaryIO, channels: list[Any], encoder: Any, layout: Any) 
             for t_s, level, message in json.loads(payload):
                 t_ns = int(round(float(t_s) * 1e9)) + layout.start_time_ns
                 events.log(log_message(t_ns, level, message), t_ns, None)
+        elif kind is Frame.VORTICES:
+            from jsbsim_wake.record import vortices
+            doc = json.loads(payload)
+            t_ns = int(round(float(doc["t_s"]) * 1e9)) + layout.start_time_ns
+            for name, fields in doc["generators"].items():
+                index = VORTEX_CHANNELS.get(vortices.vortices_topic(name))
+                if index is not None:
+                    channels[index].log(vortices.encode(t_ns, fields), t_ns, None)
+            channels[VORTEX_CHANNELS[vortices.SCENE_VORTICES_TOPIC]].log(
+                vortices.scene_update(t_ns, doc["generators"]), t_ns, None)
 
 
 def main() -> int:

@@ -255,6 +255,10 @@ class LiveSink:
             del self._events[0]
         self._send_events()
 
+    def vortices(self, payload: bytes) -> None:
+        """Offer one sampling of the generators' centrelines (dropped, like a block, when the pipe is busy)."""
+        self._offer(frame_bytes(Frame.VORTICES, payload))
+
     def close(self) -> LiveStats:
         """Hand over the last rows and events, stop the server (its clients see the connection close); idempotent.
 

@@ -22,12 +22,15 @@ def schema_record(name: SchemaName) -> tuple[str, str, bytes]:
     """(name, encoding, data) of the schema of ``name``: ros2msg for the data topics, else JSON Schema."""
     if name in cdr.ROS2_TYPE:
         return cdr.ROS2_TYPE[name], cdr.SCHEMA_ENCODING, cdr.schema_text(name)
+    if name is SchemaName.VORTICES:
+        from jsbsim_wake.record import vortices
+        return vortices.ROS2_VORTICES_TYPE, cdr.SCHEMA_ENCODING, vortices.schema_text()
     return name.value, "jsonschema", schema_text(name)
 
 
 def message_encoding(name: SchemaName) -> str:
     """Message encoding of a channel under schema ``name``: ``cdr`` or ``json``."""
-    return cdr.MESSAGE_ENCODING if name in cdr.ROS2_TYPE else "json"
+    return cdr.MESSAGE_ENCODING if (name in cdr.ROS2_TYPE or name is SchemaName.VORTICES) else "json"
 
 
 def log_message(log_ns: int, level: int, message: str) -> bytes:

@@ -28,6 +28,7 @@ class Frame(IntEnum):
     EVENTS = 3   #: JSON list of [t_s, level, message]
     SYNC = 4     #: empty; the child answers ``synced`` once everything before it is on disk
     FINISH = 5   #: JSON: {"reason": finish reason, "status": more string fields of the status record}
+    VORTICES = 6  #: JSON: {"t_s": t, "generators": {name: sequences}} (:mod:`~jsbsim_wake.record.vortices`)
 
 
 class Reply:

@@ -74,6 +74,8 @@ class Run:
     counts: dict[str, int]           #: message count of every topic
     columns: dict[str, Columns] = field(repr=False)
     status_record: dict[str, str] = field(default_factory=dict)   #: the final status record ({} if cut off)
+    #: each generator's ``/aircraft/<name>/vortices`` messages (path mode), in time order: (t_s, sequences)
+    vortices: dict[str, list[tuple[float, dict[str, np.ndarray]]]] = field(default_factory=dict, repr=False)
 
     def topic(self, name: str, kind: AircraftTopic) -> Columns:
         """Columns of aircraft ``name``'s ``kind`` topic (empty dict when absent)."""
@@ -162,7 +164,7 @@ def _wanted(topic: str) -> bool:
         return True
     parts = topic.split("/")
     return (len(parts) == 4 and parts[0] == "" and parts[1] == "aircraft" and parts[2] != ""
-            and parts[3] in {k.value for k in _DATA_KINDS})
+            and parts[3] in {k.value for k in _DATA_KINDS} | {"vortices"})
 
 
 def _read_seeking(stream: Any) -> _Raw:
@@ -377,6 +379,14 @@ def _build_run(path: Path, raw: _Raw, run_meta: dict[str, str]) -> Run:
             columns[topic] = _decode(topic, [], names, cdr.MESSAGE_ENCODING)
     if EVENTS_TOPIC in columns:
         _events_t_s(columns[EVENTS_TOPIC], int(run_meta.get("start_time_ns", "0")))
+    from jsbsim_wake.record import vortices as _vortices
+    start_s = int(run_meta.get("start_time_ns", "0")) * 1e-9
+    wakes = {}
+    for name in names:
+        bodies = raw.bodies.get(_vortices.vortices_topic(name), [])
+        if bodies:
+            decoded = [_vortices.decode(b) for b in bodies]
+            wakes[name] = sorted(((t - start_s, f) for t, f in decoded), key=lambda x: x[0])
     return Run(
         path=path,
         complete=raw.has_summary and status.get("complete") == "true",
@@ -388,4 +398,5 @@ def _build_run(path: Path, raw: _Raw, run_meta: dict[str, str]) -> Run:
         counts=dict(sorted(raw.counts.items())),
         columns=columns,
         status_record=dict(status),
+        vortices=wakes,
     )

@@ -139,6 +139,7 @@ class Recorder:
         self._wait_s = 0.0
         self._row = 0
         self._events: list[tuple[float, int, str]] = []
+        self._vortices: list[bytes] = []
         self._finished = False
         self._give_back = give_back   # see WriterProcess.give_back
         self._ready_pending = True  # the writer's READY (or ERROR) line has not been read yet
@@ -290,6 +291,11 @@ class Recorder:
         """Log an event at simulated time ``t_s`` (s) on ``/events``; written with the next block."""
         self._events.append((float(t_s), int(level), str(message)))
 
+    def vortices(self, payload: bytes) -> None:
+        """Record one sampling of the generators' centrelines (:func:`~jsbsim_wake.record.vortices.payload`);
+        written with the next block."""
+        self._vortices.append(payload)
+
     def sync(self) -> None:
         """Hand off what is buffered and wait until the writer has put it all in the file."""
         self._hand_off(self._row)
@@ -376,6 +382,9 @@ class Recorder:
         if self._events:
             self._write(small_frame(Frame.EVENTS, json.dumps(self._events).encode()))
             self._events = []
+        for payload in self._vortices:
+            self._write(small_frame(Frame.VORTICES, payload))
+        self._vortices = []
         if rows:
             if self._fault is not None:
                 raise RunFault(self._fault)

@@ -83,6 +83,7 @@ class SchemaName(Enum):
     LOCATION_FIX = "foxglove.LocationFix"
     SCENE_UPDATE = "foxglove.SceneUpdate"
     LOG = "foxglove.Log"
+    VORTICES = "jsbsim_wake.WakeVortices"
 
 
 def field_name(column: AC | PAIR) -> str:

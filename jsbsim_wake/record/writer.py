@@ -75,6 +75,7 @@ class McapRun:
         self._row_floats = sum(int(np.prod(shape)) for shape in self._shapes)
         self._file = McapFile(stream, library=f"jsbsim-wake {__version__}")
         schema_ids = {s.value: self._file.add_schema(*schema_record(s)) for s in SchemaName}
+        self._schema_ids = schema_ids
         self._channels = {
             topic: self._file.add_channel(topic, message_encoding(SchemaName(schema)), schema_ids[schema])
             for topic, schema in self._layout.topics()
@@ -119,6 +120,28 @@ class McapRun:
         for t_s, level, message in json.loads(payload):
             t_ns = int(round(float(t_s) * 1e9)) + self._layout.start_time_ns
             self._events.append((channel, t_ns, message_record(channel, t_ns, log_message(t_ns, level, message))))
+
+    def write_vortices(self, payload: bytes) -> None:
+        """Each generator's centrelines on ``/aircraft/<name>/vortices`` and the scene's lines on
+        ``/scene/vortices`` (channels added at the first sampling: straight-mode files have none)."""
+        from jsbsim_wake.record import vortices
+        doc = json.loads(payload)
+        t_ns = int(round(float(doc["t_s"]) * 1e9)) + self._layout.start_time_ns
+        gens = doc["generators"]
+        for name in gens:
+            topic = vortices.vortices_topic(name)
+            if topic not in self._channels:
+                self._channels[topic] = self._file.add_channel(topic, message_encoding(SchemaName.VORTICES),
+                                                               self._schema_ids[SchemaName.VORTICES.value])
+        if vortices.SCENE_VORTICES_TOPIC not in self._channels:
+            self._channels[vortices.SCENE_VORTICES_TOPIC] = self._file.add_channel(
+                vortices.SCENE_VORTICES_TOPIC, message_encoding(SchemaName.SCENE_UPDATE),
+                self._schema_ids[SchemaName.SCENE_UPDATE.value])
+        for name, fields in gens.items():
+            channel = self._channels[vortices.vortices_topic(name)]
+            self._events.append((channel, t_ns, message_record(channel, t_ns, vortices.encode(t_ns, fields))))
+        channel = self._channels[vortices.SCENE_VORTICES_TOPIC]
+        self._events.append((channel, t_ns, message_record(channel, t_ns, vortices.scene_update(t_ns, gens))))
 
     def flush(self) -> None:
         self._write_chunk(None)
@@ -214,6 +237,8 @@ def serve(stdin: BinaryIO, reply_fd: int) -> int:
                     run.write_block(payload)
                 elif kind is Frame.EVENTS:
                     run.write_events(payload)
+                elif kind is Frame.VORTICES:
+                    run.write_vortices(payload)
                 elif kind is Frame.SYNC:
                     run.flush()
                     reply(Reply.SYNCED)

@@ -41,9 +41,12 @@ from numba import njit
 
 from jsbsim_wake.physics.coupling import DIAG_SIZE, OUT, OUT_SIZE, Generators, Lines, evaluate_frames
 from jsbsim_wake.physics.frames import matmul3_into, matmul3_T, matmul3_T_into, matTvec3, matvec3, matvec3_into
-from jsbsim_wake.physics.path_wake import (Nodes, PathWakeConfig, Transport, Vertices, WakeHistory, WakeOptions,
-                                           gather_vertices, history_advance, history_emit, history_seed_straight,
-                                           path_evaluate)
+from jsbsim_wake.physics.path_wake import (Ambient, NodeFrame, Nodes, PathWakeConfig, Transport, Vertices,
+                                           WakeHistory, WakeOptions, gather_vertices, history_advance,
+                                           history_advance_pair, history_capacity, history_emit,
+                                           history_seed_pair, history_seed_straight, node_onset_star,
+                                           path_evaluate, still_air)
+from jsbsim_wake.physics.wind_profile import ProfileCode, wind_ned_at_height
 from jsbsim_wake.sim.structures import SWITCH, Frames, Receivers, Run, Tel, WakeOut
 from jsbsim_wake.telemetry import AC, N_PAIR
 from jsbsim_wake.units import FT_PER_M
@@ -57,7 +60,9 @@ class PathWake(NamedTuple):
     wind_ned_mps (3,): the ambient wind that carries it (air velocity, NED, m/s);
     transport, options: :class:`~jsbsim_wake.physics.path_wake.Transport` and
     :class:`~jsbsim_wake.physics.path_wake.WakeOptions`; vertices: scratch of capacity + 1
-    vertices; evaluations (1,) int64: the field evaluations of the last step.
+    vertices; evaluations (1,) int64: the field evaluations of the last step; ambient: the
+    :class:`~jsbsim_wake.physics.path_wake.Ambient` (the mean-wind profile, the ground's height,
+    eps and N) of the pair motion and the weather decay.
     """
 
     nodes: Nodes
@@ -67,24 +72,50 @@ class PathWake(NamedTuple):
     options: WakeOptions
     vertices: Vertices
     evaluations: npt.NDArray[np.int64]
+    ambient: Ambient
 
 
 def new_path_wake(config: PathWakeConfig | None, n: int, dt_s: float, span_eff_m: np.ndarray,
-                  wind_ned_mps: np.ndarray) -> tuple[PathWake, WakeHistory | None]:
+                  wind_ned_mps: np.ndarray, ambient: Ambient | None = None) -> tuple[PathWake, WakeHistory | None]:
     """The path wake of ``n`` generators for a step of ``dt_s`` (``config`` None: empty, straight mode).
 
     Emission every ``max(sample_interval_s, 0.999 dt_s)``: at most one node per step.
-    ``wind_ned_mps`` is held, not copied (the co-simulation sets it in place).
+    ``wind_ned_mps`` is held, not copied (the co-simulation sets it in place); ``ambient``
+    (default: the constant ``wind_ned_mps`` as it is now, still air, the ground at 0 m).
     """
+    if ambient is None:
+        ambient = still_air(wind_ned_mps)
+    varies = int(ambient.profile.code) != int(ProfileCode.CONSTANT)
     if config is None:
         config = PathWakeConfig()
-        history = WakeHistory(n, 2, span_eff_m, config)     # the smallest; never used
+        history = WakeHistory(n, 2, span_eff_m, config, ambient)     # the smallest; never used
     else:
-        history = WakeHistory(n, config.capacity(dt_s), span_eff_m, config)
+        history = WakeHistory(n, history_capacity(config, dt_s, config.pair_motion(varies)), span_eff_m, config,
+                              ambient, varies)
     interval = max(config.sample_interval_s, 0.999 * dt_s)
-    path = PathWake(history.nodes_arrays, np.full(n, np.nan), wind_ned_mps, config.transport(interval),
-                    config.options(), Vertices.empty(history.capacity + 1), np.zeros(1, dtype=np.int64))
+    path = PathWake(history.nodes_arrays, np.full(n, np.nan), wind_ned_mps, config.transport(interval, varies),
+                    config.options(), Vertices.empty(history.capacity + 1), np.zeros(1, dtype=np.int64), ambient)
     return path, history
+
+
+#: WGS-84 semi-major axis (m) and first eccentricity squared
+_WGS84_A_M = 6378137.0
+_WGS84_E2 = 6.69437999014e-3
+
+
+@njit(cache=True)
+def mean_earth_radius_m(lat_rad: float) -> float:
+    """Gaussian mean radius of curvature sqrt(M N) of WGS-84 at a geodetic latitude, m."""
+    s = math.sin(lat_rad)
+    w = 1.0 - _WGS84_E2 * s * s
+    return _WGS84_A_M * math.sqrt(1.0 - _WGS84_E2) / w
+
+
+@njit(cache=True)
+def node_frame(path: PathWake, frames: Frames, rows: np.ndarray, k: int) -> NodeFrame:
+    """Generator ``k``'s :class:`~jsbsim_wake.physics.path_wake.NodeFrame` (its c.m., its local NED)."""
+    return NodeFrame(frames.ecef_m[k], frames.R_ned_from_ecef[k],
+                     rows[k, AC.ALT_M] - path.ambient.ground_height_m, mean_earth_radius_m(rows[k, AC.LAT_RAD]))
 
 
 @njit(cache=True)
@@ -181,19 +212,35 @@ def couple_straight(run: Run, frames: Frames, tel: Tel, receivers: Receivers, wa
 
 
 @njit(cache=True)
-def _advance_history(path: PathWake, run: Run, frames: Frames, k: int, t: float, tips_w: np.ndarray,
-                     x_w: np.ndarray, V: float, gamma: float) -> None:
+def _advance_history(path: PathWake, run: Run, frames: Frames, rows: np.ndarray, k: int, t: float,
+                     tips_w: np.ndarray, x_w: np.ndarray, V: float, gamma: float) -> None:
     """Generator ``k``'s history: seeded at the first step, then advanced to ``t`` and a node laid when due."""
     advanced_t = path.advanced_t
+    pair = path.transport.pair
     if math.isnan(advanced_t[k]):
-        history_seed_straight(path.nodes, run.span_eff_m, k, t, tips_w, x_w, V, gamma, path.transport)
+        if pair:
+            history_seed_pair(path.nodes, run.span_eff_m, k, t, tips_w, x_w, V, gamma,
+                              node_frame(path, frames, rows, k), path.transport, path.ambient)
+        else:
+            history_seed_straight(path.nodes, run.span_eff_m, k, t, tips_w, x_w, V, gamma, path.transport,
+                                  path.ambient)
         advanced_t[k] = t
     elif t > advanced_t[k]:
-        wind_w = matTvec3(frames.R_ned_from_ecef[k], path.wind_ned_mps)
-        history_advance(path.nodes, run.span_eff_m, k, t, t - advanced_t[k], wind_w, path.transport)
+        if pair:
+            history_advance_pair(path.nodes, run.span_eff_m, k, t, node_frame(path, frames, rows, k),
+                                 path.transport, path.ambient)
+        else:
+            if path.ambient.profile.code == ProfileCode.CONSTANT:
+                wind_w = matTvec3(frames.R_ned_from_ecef[k], path.wind_ned_mps)
+            else:
+                # a rigid wake in a profile: the wind at the generator's height
+                wn, we, wd = wind_ned_at_height(path.ambient.profile, rows[k, AC.ALT_M] - path.ambient.ground_height_m)
+                wind_w = matTvec3(frames.R_ned_from_ecef[k], np.array([wn, we, wd]))
+            history_advance(path.nodes, run.span_eff_m, k, t, t - advanced_t[k], wind_w, path.transport)
         advanced_t[k] = t
         if t - path.nodes.last_t[k] >= path.transport.sample_interval_s - 1e-9:
-            history_emit(path.nodes, k, t, tips_w, x_w, gamma)
+            history_emit(path.nodes, k, t, tips_w, x_w, gamma,
+                         node_onset_star(path.transport, path.ambient, gamma, run.span_eff_m[k]))
 
 
 @njit(cache=True)
@@ -242,7 +289,7 @@ def couple_path(run: Run, frames: Frames, tel: Tel, receivers: Receivers, wake: 
             for j in range(3):
                 tips_w[k, f, j] = ecef[k, j] + tip[j]
         x_w[k] = matTvec3(R_b_from_ecef, frames.R_w_from_b[k][0])
-        _advance_history(path, run, frames, k, rows[k, AC.T_S], tips_w[k], x_w[k], rows[k, AC.VTAS_MPS],
+        _advance_history(path, run, frames, rows, k, rows[k, AC.T_S], tips_w[k], x_w[k], rows[k, AC.VTAS_MPS],
                          rows[k, AC.GAMMA_M2_S])
         _path_filaments(path, run, k, tips_w, tel_fil)
     evals = 0

@@ -31,14 +31,15 @@ from jsbsim_wake.control.pack import Pilot
 from jsbsim_wake.errors import InputError, RunFault
 from jsbsim_wake.jsbsim_io.loader import LoadedModel, load_model
 from jsbsim_wake.jsbsim_io.placement import set_ic_geodetic_height  # i11
-from jsbsim_wake.jsbsim_io.properties import P
+from jsbsim_wake.jsbsim_io.properties import MEAN_WIND_NED, P, bind
 from jsbsim_wake.jsbsim_io.quiet import captured_fds
 from jsbsim_wake.jsbsim_io.wind import (check_trimmed_in_wind, level_velocities_ned, set_ic_level_in_wind,
                                         wind_after_trim, wind_for_trim)
 from jsbsim_wake.physics.coupling import CouplingModel, ReceiverTables
 from jsbsim_wake.physics.geodesy import GeodeticPoint, R_ned_from_ecef, ecef_from_geodetic, geodetic_from_ecef
 from jsbsim_wake.physics.geometry import effective_tips_b
-from jsbsim_wake.physics.path_wake import PathWakeConfig, WakeHistory
+from jsbsim_wake.physics.path_wake import Ambient, PathWakeConfig, WakeHistory, still_air
+from jsbsim_wake.physics.wind_profile import ProfileCode, WindProfileConfig, wind_ned_at_heights
 from jsbsim_wake.sim.couple import new_path_wake
 from jsbsim_wake.sim.io_layout import IoLayout, unpack_wake
 from jsbsim_wake.sim.script import ScriptArrays
@@ -71,6 +72,8 @@ class AircraftSetup:
     role: str = "leader"
     leader: str | None = None
     geometry: dict = field(default_factory=dict)
+    #: flap command (0..1) set before the trim and held; None: the model's own
+    flaps: float | None = None
 
 
 class CoSimulation:
@@ -130,6 +133,12 @@ class CoSimulation:
         self._run = Run(self.origin_ecef_m, self.R_ned0_from_ecef, tel.leader_index, np.ones(n),
                         np.zeros((n, 2, 3)), np.array([tel.filament_length_m]), self._switches)
         self._wind_ned_mps = np.zeros(3)
+        #: the air of the path wake (mean-wind profile, ground, eps, N; set by :meth:`initialise`)
+        self.ambient: Ambient = still_air()
+        self._profile_varies = False
+        self._wind_setters: list = []
+        self._heights_m = np.zeros(n)
+        self._wind_at_aircraft = np.zeros((n, 3))
         self.wake = wake
         self.path_config: PathWakeConfig | None = None
         #: the path wake's histories (path mode, after :meth:`initialise`)
@@ -154,7 +163,9 @@ class CoSimulation:
         if self._receivers is not None:
             self._new_path()
 
-    def initialise(self, wind_ned_mps: Sequence[float] = (0.0, 0.0, 0.0)) -> None:
+    def initialise(self, wind_ned_mps: Sequence[float] = (0.0, 0.0, 0.0), *,
+                   profile: WindProfileConfig | None = None, ground_height_m: float = 0.0,
+                   edr_m2_s3: float = 0.0, brunt_vaisala_per_s: float = 0.0) -> None:
         """Place every aircraft, start its engines and trim it straight and level in the wind.
 
         wind_ned_mps: the ambient wind W (velocity of the air over the ground,
@@ -164,14 +175,34 @@ class CoSimulation:
         ``atmosphere/wind-*-fps`` for the whole run: the way is in
         :mod:`jsbsim_wake.jsbsim_io.wind`, and the trimmed state is checked.
         Ends with the states read (:meth:`sense` with no stage).
+
+        profile: the mean wind against height above the ground at
+        ``ground_height_m`` (WGS-84, m) (:mod:`~jsbsim_wake.physics.wind_profile`;
+        None: W at every height).  Each aircraft is then trimmed in the profile's
+        wind at its own height, and, when the profile varies with height, every
+        :meth:`act` writes the wind at each aircraft's current height into its
+        ``atmosphere/wind-*-fps``.  The path wake moves in the same profile;
+        edr_m2_s3 and brunt_vaisala_per_s are eps and N of its weather decay.
         """
         self._wind_ned_mps[:] = wind_ned_mps     # in place: the path wake holds this array
-        wind = self._wind_ned_mps.tolist()
-        for s in self.setups:                    # InputError (a vertical wind too strong) before any trim
-            level_velocities_ned(s.airspeed_mps, s.heading_rad, wind)
-        for v, s in zip(self.vehicles, self.setups):
+        cfg = profile if profile is not None else WindProfileConfig(wind_ned_mps=tuple(float(w) for w in
+                                                                                  self._wind_ned_mps))
+        self.ambient = Ambient(cfg.kernel(), float(ground_height_m), float(edr_m2_s3), float(brunt_vaisala_per_s))
+        self._profile_varies = int(self.ambient.profile.code) != int(ProfileCode.CONSTANT)
+        places = []
+        for s in self.setups:
             ecef = self.origin_ecef_m + self.R_ned0_from_ecef.T @ np.asarray(s.position_ned_m, float)
-            lat, lon, h = geodetic_from_ecef(ecef)
+            places.append(geodetic_from_ecef(ecef))
+        if self._profile_varies:
+            heights = np.array([h for _, _, h in places]) - float(ground_height_m)
+            winds = np.empty((len(places), 3))
+            wind_ned_at_heights(self.ambient.profile, heights, winds)
+            aircraft_winds = [w.tolist() for w in winds]
+        else:
+            aircraft_winds = [self._wind_ned_mps.tolist()] * len(places)
+        for s, wind in zip(self.setups, aircraft_winds):   # InputError (a vertical wind too strong) before any trim
+            level_velocities_ned(s.airspeed_mps, s.heading_rad, wind)
+        for v, s, (lat, lon, h), wind in zip(self.vehicles, self.setups, places, aircraft_winds):
             fdm = v.fdm
             fdm[P.IC_LAT_GEOD_RAD.name] = lat
             fdm[P.IC_LON_RAD.name] = lon
@@ -185,6 +216,11 @@ class CoSimulation:
                 pm = fdm.get_property_manager()
                 if pm.hasNode(P.GEAR_CMD.name):
                     fdm[P.GEAR_CMD.name] = 0.0     # cruise configuration (the gains are tuned gear-up)
+                if s.flaps is not None:
+                    if not pm.hasNode(P.FLAP_CMD.name):
+                        raise InputError(f"aircraft {v.name!r}: flaps: model {s.model!r} has no "
+                                         f"{P.FLAP_CMD.name}")
+                    fdm[P.FLAP_CMD.name] = float(s.flaps)
                 if pm.hasNode(P.MAGNETO_CMD.name):
                     fdm[P.MAGNETO_CMD.name] = 3
                 for i in range(v.n_engines):
@@ -202,6 +238,8 @@ class CoSimulation:
                                f"{s.airspeed_mps:.1f} m/s, {h:.0f} m)", 0.0)
             wind_after_trim(fdm, wind)
             check_trimmed_in_wind(fdm, v.name, s.airspeed_mps, wind)
+        self._wind_setters = [node.set_double_value for v in self.vehicles
+                              for node in bind(v.fdm, MEAN_WIND_NED).values()] if self._profile_varies else []
         self._build_tables()
         self.sense(0.0, 0)
 
@@ -220,7 +258,7 @@ class CoSimulation:
     def _new_path(self) -> None:
         """A fresh path wake (empty in straight mode): seeded at the next coupled step."""
         self._path, self.history = new_path_wake(self.path_config, len(self.vehicles), self.dt_s,
-                                                 self._run.span_eff_m, self._wind_ned_mps)
+                                                 self._run.span_eff_m, self._wind_ned_mps, self.ambient)
         self._step = self._entry = None
 
     def attach(self, *, script: ScriptArrays | None = None, pilot: Pilot | None = None,
@@ -322,7 +360,26 @@ class CoSimulation:
                 setter(value)
         else:
             self._write_wake()
+        if self._wind_setters:
+            self._write_profile_wind()
         self.run_fdms(t_s)
+
+    def _write_profile_wind(self) -> None:
+        """The profile's mean wind at each aircraft's sensed height into its ``atmosphere/wind-*-fps``."""
+        from jsbsim_wake.telemetry import AC
+        self._heights_m[:] = self.telemetry.aircraft[:, AC.ALT_M]
+        self._heights_m -= self.ambient.ground_height_m
+        wind_ned_at_heights(self.ambient.profile, self._heights_m, self._wind_at_aircraft)
+        for setter, value in zip(self._wind_setters, (self._wind_at_aircraft * FT_PER_M).ravel().tolist()):
+            setter(value)
+
+    def wind_at_aircraft_ned_mps(self) -> np.ndarray:
+        """The mean wind at each aircraft's sensed height (n, 3), NED, m/s (a copy)."""
+        from jsbsim_wake.telemetry import AC
+        heights = self.telemetry.aircraft[:, AC.ALT_M] - self.ambient.ground_height_m
+        out = np.empty((len(self.vehicles), 3))
+        wind_ned_at_heights(self.ambient.profile, np.ascontiguousarray(heights), out)
+        return out
 
     def _write_wake(self) -> None:
         unpack_wake(self.io.arrays, self._wake_values)

@@ -178,7 +178,7 @@ class StepLoop:
         alt0 = lead.altitude_m if lead.altitude_m is not None else sc.origin_alt_m
         heading = lead.heading_rad
         setups = [AircraftSetup(a.name, a.model, (0.0, 0.0, 0.0), lead.airspeed_mps, heading,
-                                role=a.role.value, leader=a.leader, geometry=a.geometry)
+                                role=a.role.value, leader=a.leader, geometry=a.geometry, flaps=a.flaps)
                   for a in sc.aircraft]
         self.sim = CoSimulation(setups, sc.coupling,
                                 GeodeticPoint(sc.origin_lat_rad, sc.origin_lon_rad, sc.origin_alt_m),
@@ -293,7 +293,13 @@ class StepLoop:
         sc, sim = self.scenario, self.sim
         self._wall0 = time.perf_counter()
         try:
-            sim.initialise(sc.atmosphere.wind_ned_mps)
+            atm = sc.atmosphere
+            lead = sc.aircraft[self.lead_index]
+            # eps of the wake's weather decay: the scenario's, else the shared field's at the formation's height
+            sim.initialise(atm.wind_ned_mps, profile=atm.wind_profile, ground_height_m=atm.ground_height_m,
+                           edr_m2_s3=atm.wake_edr_m2_s3(lead.altitude_m if lead.altitude_m is not None
+                                                        else sc.origin_alt_m),
+                           brunt_vaisala_per_s=atm.brunt_vaisala_per_s)
             self.trims = {v.name: capture_trim(v.fdm) for v in sim.vehicles}
             # thrust and fuel flow of a settled solo state (the trim's fuel flow is stale: README, Conventions)
             self.solo = measure_solo_reference(sim)
@@ -429,7 +435,8 @@ class StepLoop:
         lead = sc.aircraft[self.lead_index]
         altitude_m = lead.altitude_m if lead.altitude_m is not None else sc.origin_alt_m
         # advected with the very wind the aircraft hold in JSBSim (CoSimulation.initialise)
-        return SharedTurbulence.build(config, altitude_m, sim.wind_ned_mps,
+        # (with a wind profile: the mean wind at the leader's height)
+        return SharedTurbulence.build(config, altitude_m, sim.wind_at_aircraft_ned_mps()[self.lead_index],
                                       [v.geometry.span_m for v in sim.vehicles],
                                       [self.trims[v.name].airspeed_mps for v in sim.vehicles], sc.dt_s)
 
@@ -498,6 +505,9 @@ class StepLoop:
                 self._apply_live_change(change, t)
         if self._live is not None:
             self._live.update(tel)
+        if (self.sim.path_config is not None and (self._recorder is not None or self._live is not None)
+                and self.steps % max(1, int(round(1.0 / self.scenario.dt_s))) == 0):
+            self._record_vortices(t)       # issue 23: once per simulated second
         self.history.append(tel.aircraft)
         if self._not_finite:
             raise RunFault("diverged: a state is not a number", t)
@@ -509,6 +519,15 @@ class StepLoop:
         self.steps += 1
         if self._pacer is not None:
             self._pacer.pace(t + self.scenario.dt_s)
+
+    def _record_vortices(self, t: float) -> None:
+        """Every generator's vortex centrelines to the recorder and the live view (path mode)."""
+        from jsbsim_wake.record import vortices
+        payload = vortices.payload(t, vortices.sample_vortices(self.sim))
+        if self._recorder is not None:
+            self._recorder.vortices(payload)
+        if self._live is not None:
+            self._live.vortices(payload)
 
     def _apply_live_change(self, change: ParamChange, t: float) -> None:
         """A ground station's validated PARAM_SET: edit the script from the next step on, record it."""

@@ -81,8 +81,11 @@ from jsbsim_wake.physics.path_wake.config import (DECAY_CODE, NEAR_FIELD_CODE, D
                                                   NearField, PathWakeConfig, Transport, WakeOptions,
                                                   decay_factor, initial_descent_speed_mps, reference_time_s)
 from jsbsim_wake.physics.path_wake.evaluate import effective_path_wake, gather_vertices, path_evaluate, to_body
-from jsbsim_wake.physics.path_wake.history import (Nodes, Vertices, WakeHistory, descent_distance_m,
-                                                   history_advance, history_emit, history_seed_straight)
+from jsbsim_wake.physics.path_wake.config import VortexMotion
+from jsbsim_wake.physics.path_wake.history import (Ambient, NodeFrame, Nodes, Vertices, WakeHistory,
+                                                   descent_distance_m, history_advance, history_advance_pair,
+                                                   history_capacity, history_emit, history_seed_pair,
+                                                   history_seed_straight, node_onset_star, still_air)
 from jsbsim_wake.physics.path_wake.merge import FAR_RATIO, wake_line_integrals
 from jsbsim_wake.physics.path_wake.segment import (ACCEPT_RATIO, MAX_PIECES, SEMI_INFINITE_PROXY_M,
                                                    far_segment_integrals, segment_distance_m,
@@ -90,10 +93,11 @@ from jsbsim_wake.physics.path_wake.segment import (ACCEPT_RATIO, MAX_PIECES, SEM
 
 __all__ = [
     "ACCEPT_RATIO", "DECAY_CODE", "FAR_RATIO", "MAX_PIECES", "NEAR_FIELD_CODE", "SEMI_INFINITE_PROXY_M",
-    "DecayLaw", "DecayParameters", "NearField", "Nodes", "PathWakeConfig", "Transport", "Vertices",
-    "WakeHistory", "WakeOptions",
+    "Ambient", "DecayLaw", "DecayParameters", "NearField", "NodeFrame", "Nodes", "PathWakeConfig", "Transport",
+    "Vertices", "VortexMotion", "WakeHistory", "WakeOptions",
     "decay_factor", "descent_distance_m", "effective_path_wake", "far_segment_integrals",
-    "gather_vertices", "history_advance", "history_emit", "history_seed_straight",
+    "gather_vertices", "history_advance", "history_advance_pair", "history_capacity", "history_emit",
+    "history_seed_pair", "history_seed_straight", "node_onset_star", "still_air",
     "initial_descent_speed_mps", "path_evaluate", "reference_time_s", "segment_distance_m",
     "segment_line_integrals", "to_body", "wake_line_integrals",
 ]

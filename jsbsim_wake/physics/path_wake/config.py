@@ -43,6 +43,28 @@ class NearField(str, Enum):
 NEAR_FIELD_CODE: dict[NearField, int] = {NearField.LIFTING_LINE: 0, NearField.PAPER: 1}
 
 
+class VortexMotion(str, Enum):
+    """How the nodes of a wake move (:mod:`.history`)."""
+
+    #: PAIR when any setting of the long-lived wake is in force (``ground``, a wind profile that is
+    #: not constant, ``decay = "p2p_weather"``, ``history_s`` beyond ``fine_age_s``), else RIGID
+    AUTO = "auto"
+    #: the short wake of before: every step the pair drifts with the one ambient wind and descends as
+    #: one at Gamma/(2 pi b') along its normal at emission (today's numbers)
+    RIGID = "rigid"
+    #: each vortex on its own (:mod:`.transport`): the mean wind at its own height, the other's
+    #: induction, the images over the ground; moved at the sample interval (young nodes) or the
+    #: coarse interval (old ones), and old nodes thinned to one per coarse interval
+    PAIR = "pair"
+
+
+#: default ``history_s``: the short wake of close formations and refuelling
+DEFAULT_HISTORY_S = 3.0
+#: default ``history_s`` with ``ground = true`` (approach and landing studies): 180 s, about
+#: 7 NM behind a heavy at approach speed (issue 23)
+DEFAULT_GROUND_HISTORY_S = 180.0
+
+
 @dataclass(frozen=True)
 class DecayParameters:
     """Dimensionless parameters of the two-phase law (module docstring).
@@ -82,6 +104,11 @@ class PathWakeConfig:
     near_field:        how the filaments end at the generator (:class:`NearField`).
     ground:            the ground (flat, at ``[atmosphere] ground_height_m``) and the vortices'
                        images on (:mod:`.transport`); off, the ground is far away (as before).
+    motion:            :class:`VortexMotion`.
+    fine_age_s:        pair motion: nodes younger than this keep every sample and move at every
+                       sample interval; older ones are thinned to one per ``coarse_interval_s``
+                       and move at that interval.
+    coarse_interval_s: pair motion: spacing and transport interval of the old nodes, s.
     """
 
     sample_interval_s: float = 0.1
@@ -93,9 +120,13 @@ class PathWakeConfig:
     cull_distance_m: float = 2000.0
     near_field: NearField = NearField.LIFTING_LINE
     ground: bool = False
+    motion: VortexMotion = VortexMotion.AUTO
+    fine_age_s: float = 10.0
+    coarse_interval_s: float = 1.0
 
     def __post_init__(self) -> None:
-        for name in ("sample_interval_s", "history_s", "merge_ratio", "cull_distance_m"):
+        for name in ("sample_interval_s", "history_s", "merge_ratio", "cull_distance_m", "fine_age_s",
+                     "coarse_interval_s"):
             x = getattr(self, name)
             if not (isinstance(x, (int, float)) and math.isfinite(x) and x > 0.0):
                 raise InputError(f"wake_path.{name}: must be a finite number > 0, got {x!r}")
@@ -104,16 +135,29 @@ class PathWakeConfig:
                              f"({2.0 * self.sample_interval_s} s), got {self.history_s}")
         if self.merge_ratio > 2.0:
             raise InputError(f"wake_path.merge_ratio: must be <= 2, got {self.merge_ratio}")
+        if self.coarse_interval_s < self.sample_interval_s:
+            raise InputError(f"wake_path.coarse_interval_s: must be at least sample_interval_s "
+                             f"({self.sample_interval_s} s), got {self.coarse_interval_s}")
+
+    def pair_motion(self, profile_varies: bool = False) -> bool:
+        """Whether the nodes move as :attr:`VortexMotion.PAIR` (``profile_varies``: the mean
+        wind changes with height)."""
+        if self.motion is not VortexMotion.AUTO:
+            return self.motion is VortexMotion.PAIR
+        return (self.ground or profile_varies or self.decay is DecayLaw.P2P_WEATHER
+                or self.history_s > self.fine_age_s)
 
     def capacity(self, dt_s: float) -> int:
         """Ring-buffer length for a step of dt_s (nodes)."""
         return int(math.ceil(self.history_s / max(self.sample_interval_s, dt_s))) + 2
 
-    def transport(self, sample_interval_s: float | None = None) -> Transport:
+    def transport(self, sample_interval_s: float | None = None, profile_varies: bool = False) -> Transport:
         """The kernels' :class:`Transport` of these options (``sample_interval_s``: the one in force)."""
         return Transport(bool(self.descent), DECAY_CODE[self.decay], self.decay_parameters.as_array(),
                          float(self.history_s),
-                         float(self.sample_interval_s if sample_interval_s is None else sample_interval_s))
+                         float(self.sample_interval_s if sample_interval_s is None else sample_interval_s),
+                         bool(self.pair_motion(profile_varies)), bool(self.ground), float(self.fine_age_s),
+                         float(self.coarse_interval_s))
 
     def options(self) -> WakeOptions:
         """The kernels' :class:`WakeOptions` of these options."""
@@ -126,7 +170,9 @@ class Transport(NamedTuple):
 
     descent: mutual-induction descent on; decay_code: :data:`DECAY_CODE`;
     decay_params: (5,) :meth:`DecayParameters.as_array`; history_s: age beyond which
-    nodes are dropped, s; sample_interval_s: time between stored nodes, s.
+    nodes are dropped, s; sample_interval_s: time between stored nodes, s; pair: the nodes
+    move as :attr:`VortexMotion.PAIR`; ground: the images over the ground on (pair motion);
+    fine_age_s, coarse_interval_s: as :class:`PathWakeConfig` (pair motion).
     """
 
     descent: bool
@@ -134,6 +180,10 @@ class Transport(NamedTuple):
     decay_params: np.ndarray
     history_s: float
     sample_interval_s: float
+    pair: bool = False
+    ground: bool = False
+    fine_age_s: float = 10.0
+    coarse_interval_s: float = 1.0
 
 
 class WakeOptions(NamedTuple):

@@ -42,6 +42,7 @@ def gather_vertices(nodes, g, t_s, tips_now_w, gamma_now, R_local_from_world, or
     """
     pos_w, t_emit, gamma0, gamma, head, count = (nodes.pos_w, nodes.t_emit, nodes.gamma0, nodes.gamma,
                                                  nodes.head, nodes.count)
+    vel_w, t_moved = nodes.vel_w, nodes.t_moved
     verts, age_s, g0_out, g_out = out
     cap = pos_w.shape[1]
     n = count[g]
@@ -56,11 +57,12 @@ def gather_vertices(nodes, g, t_s, tips_now_w, gamma_now, R_local_from_world, or
     g_out[0] = gamma_now
     for k in range(n):
         s = (head[g] - k) % cap
+        lag = t_s - t_moved[g, s]      # pair motion: the node moved on by its last velocity (rigid: 0 velocity)
         for f in range(2):
             for j in range(3):
                 acc = 0.0
                 for i in range(3):
-                    acc += R_local_from_world[j, i] * (pos_w[g, s, f, i] - origin_w[i])
+                    acc += R_local_from_world[j, i] * (pos_w[g, s, f, i] + vel_w[g, s, f, i] * lag - origin_w[i])
                 verts[k + 1, f, j] = acc
         age_s[k + 1] = t_s - t_emit[g, s]
         g0_out[k + 1] = gamma0[g, s]
