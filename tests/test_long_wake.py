@@ -158,3 +158,37 @@ def test_a_profile_carries_each_vortex_with_the_wind_at_its_own_height():
     age = 20.0 - t_emit[-1]
     assert pos[-1, 0, 1] - B0 / 2 == pytest.approx(40.0 * 2010.0 / 4000.0 * age, rel=1e-9)
     assert pos[-1, 1, 1] + B0 / 2 == pytest.approx(40.0 * 1990.0 / 4000.0 * age, rel=1e-9)
+
+
+def test_the_seeded_past_descends_and_drifts_as_the_flown_one():
+    """A straight, steady past of 180 s laid at once (the run's start): every node w0 x age lower,
+    crosswind x age aside, with the fine-then-coarse spacing of the thinned history."""
+    cross = 4.0
+    cfg = PathWakeConfig(history_s=180.0, decay=DecayLaw.NONE, motion=VortexMotion.PAIR)
+    hist = WakeHistory(1, history_capacity(cfg, DT, True), np.array([B0]), cfg, still_air((0.0, cross, 0.0)))
+    cm = np.array([0.0, 0.0, -2000.0])
+    tips = np.array([cm + [0.0, B0 / 2, 0.0], cm + [0.0, -B0 / 2, 0.0]])
+    hist.seed_straight_pair(0, 0.0, tips, np.array([1.0, 0.0, 0.0]), V, GAMMA,
+                            NodeFrame(cm, np.eye(3), 2000.0, math.inf))
+    pos, t_emit, _, _ = hist.nodes(0, 0.0)
+    ages = -t_emit
+    assert ages[-1] == pytest.approx(180.0)
+    for k in range(1, len(ages)):
+        mid = 0.5 * (pos[k, 0] + pos[k, 1])
+        assert mid[2] + 2000.0 == pytest.approx(W0 * ages[k], rel=1e-6)
+        assert mid[1] == pytest.approx(0.0, abs=1e-6)    # the aircraft drifted with the same wind
+        assert mid[0] == pytest.approx(-V * ages[k], rel=1e-9)
+    # and the thinning of the run keeps that past: a few seconds on, every coarse node is still there
+    n_seeded = int(hist.count[0])
+    x = np.array([1.0, 0.0, 0.0])
+    for i in range(1, 31):
+        t = i * DT
+        c = cm + np.array([V * t, 0.0, 0.0])
+        hist.advance_pair(0, t, NodeFrame(c, np.eye(3), 2000.0, math.inf))
+        hist.emit(0, t, np.array([c + [0.0, B0 / 2, 0.0], c + [0.0, -B0 / 2, 0.0]]), x, GAMMA)
+    _, t_emit, _, _ = hist.nodes(0, 3.0)
+    ages = 3.0 - t_emit
+    assert int(hist.count[0]) >= n_seeded - 4
+    assert ages[-1] > 179.0
+    # one per coarse interval (up to two at the seam, where a bin's newest node is still young)
+    assert np.all(np.diff(ages[ages >= cfg.fine_age_s]) <= 2.0 * cfg.coarse_interval_s + 1e-6)

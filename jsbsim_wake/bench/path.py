@@ -54,6 +54,11 @@ class PathBench:
     straight_us_per_step: float      #: the straight coupling stage (all pairs, their telemetry)
     path_us_per_step: float          #: the path coupling stage (history, all pairs, their telemetry)
     ratio: float                     #: path / straight
+    #: its amortised cost: the median over blocks of one sample interval (the pair motion moves nodes once
+    #: per sample interval, not every step) of each block's mean; robust to the machine's own spikes
+    path_mean_us_per_step: float
+    pairs: int                       #: generator-receiver pairs coupled (median over the steps)
+    us_per_pair_step: float          #: path_mean_us_per_step / pairs (every generator's history included)
     evaluations_per_step: int        #: Biot-Savart field evaluations of the path kernel
     max_rel_error: float | None           #: path kernel against the fine reference (merging on); None: not measured
     max_rel_error_no_merge: float | None  #: the same with merging off (quadrature alone); None: not measured
@@ -77,7 +82,7 @@ def run(scenario: str = DEFAULT_SCENARIO, steps: int = 600, config: PathWakeConf
     sim = loop.sim
     parts = sim.parts
     n = len(sim.vehicles)
-    path, history = new_path_wake(cfg, n, sim.dt_s, parts.run.span_eff_m, sim.wind_ned_mps)
+    path, history = new_path_wake(cfg, n, sim.dt_s, parts.run.span_eff_m, sim.wind_ned_mps, sim.ambient)
     tel = Tel(parts.tel.aircraft.copy(), parts.tel.pairs.copy(), parts.tel.filaments_ned_m.copy())
     wake = new_wake_out(n)
 
@@ -90,7 +95,7 @@ def run(scenario: str = DEFAULT_SCENARIO, steps: int = 600, config: PathWakeConf
     tel.aircraft[:] = parts.tel.aircraft
     straight()
     flown()      # compile / load caches; seeds the history
-    t_straight, t_path, evals = [], [], []
+    t_straight, t_path, evals, pairs = [], [], [], []
     clock = time.perf_counter_ns
     for _ in range(steps):
         loop.act()             # the next step, sensed by the loop itself
@@ -105,8 +110,13 @@ def run(scenario: str = DEFAULT_SCENARIO, steps: int = 600, config: PathWakeConf
         t_straight.append(t1 - t0)
         t_path.append(t2 - t1)
         evals.append(int(path.evaluations[0]))
+        pairs.append(int(np.isfinite(tel.pairs[:, :, PAIR.TAU_S]).sum()))
     s_us = float(np.median(t_straight)) / 1e3
     p_us = float(np.median(t_path)) / 1e3
+    block = max(1, int(round(cfg.sample_interval_s / sim.dt_s)))
+    usable = len(t_path) // block * block
+    p_mean = float(np.median(np.asarray(t_path[:usable], float).reshape(-1, block).mean(axis=1))) / 1e3
+    n_pairs = max(1, int(np.median(pairs)))
     err = err_nm = None
     if accuracy:
         err = kernel_error(parts, tel, path, history, cfg)
@@ -115,6 +125,7 @@ def run(scenario: str = DEFAULT_SCENARIO, steps: int = 600, config: PathWakeConf
     return PathBench(scenario=sc.name, history_s=cfg.history_s,
                      nodes_per_generator=int(history.count.max()),
                      straight_us_per_step=s_us, path_us_per_step=p_us, ratio=p_us / s_us,
+                     path_mean_us_per_step=p_mean, pairs=n_pairs, us_per_pair_step=p_mean / n_pairs,
                      evaluations_per_step=int(np.median(evals)), max_rel_error=err,
                      max_rel_error_no_merge=err_nm)
 
@@ -322,9 +333,13 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--steps", type=int, default=600)
     ap.add_argument("--json", action="store_true")
     ap.add_argument("--no-accuracy", action="store_true")
+    ap.add_argument("--history-s", type=float, help="history kept (default: the scenario's)")
     ap.add_argument("--plot", type=Path, help="also write the top-view PNG of the wake in a turn")
     args = ap.parse_args(argv)
-    r = run(args.scenario, args.steps, accuracy=not args.no_accuracy)
+    config = None
+    if args.history_s is not None:
+        config = replace(load_scenario(args.scenario).wake_path, history_s=args.history_s)
+    r = run(args.scenario, args.steps, config=config, accuracy=not args.no_accuracy)
     if args.json:
         print(json.dumps(r.as_dict(), indent=2))
     else:
@@ -341,6 +356,8 @@ def format_text(r: PathBench) -> str:
         f"  coupling, straight (paper filaments)  {r.straight_us_per_step:8.2f} us/step",
         f"  coupling, path                        {r.path_us_per_step:8.2f} us/step   ratio {r.ratio:.2f}"
         f"   ({r.evaluations_per_step} field evaluations/step)",
+        f"    amortised {r.path_mean_us_per_step:.2f} us/step over {r.pairs} coupled pair(s): "
+        f"{r.us_per_pair_step:.2f} us per generator-receiver pair per step",
         f"  kernel vs fine reference           " + ("not measured (--no-accuracy)" if r.max_rel_error is None else
                                                      f"{r.max_rel_error:.2e} (merging off: {r.max_rel_error_no_merge:.2e})")])
 

@@ -34,12 +34,19 @@ def run(args: argparse.Namespace) -> int:
     r = cosim.run(args.scenario, repeats=args.repeats)
     # the kernel's error against the brute-force reference costs under a second: measured, never NaN
     pr = path_bench.run(path_bench.DEFAULT_SCENARIO, accuracy=True)
+    # issue 23: the long-lived wake, 180 s of history (pair motion), in contact and on the approach
+    from dataclasses import replace as _replace
+    from jsbsim_wake.scenario import load_scenario
+    pr180 = path_bench.run(path_bench.DEFAULT_SCENARIO, accuracy=False,
+                           config=_replace(load_scenario(path_bench.DEFAULT_SCENARIO).wake_path, history_s=180.0))
+    pra = path_bench.run("approach", accuracy=False)
     if args.json:
         d = r.as_dict()
         keys = ("scenario", "bare_us_per_step", "loop_us_per_step", "loop_ratio", "session_us_per_step",
                 "env_steps_per_s", "cosim_us_per_step", "ratio", "realtime_factor", "coupling_us_per_pair")
         print(json.dumps({**{k: d[k] for k in keys}, **{k: v for k, v in d.items() if k not in keys},
-                          "path_mode": pr.as_dict()}, indent=2))
+                          "path_mode": pr.as_dict(), "path_mode_180s": pr180.as_dict(),
+                          "path_mode_approach": pra.as_dict()}, indent=2))
         return 0
     print(f"the step loop of `run`, scenario {r.scenario!r} (median of {args.repeats} interleaved repeats)")
     print(f"  bare lockstep (FDMs alone)      {r.bare_us_per_step:8.2f} us/step")
@@ -58,7 +65,11 @@ def run(args: argparse.Namespace) -> int:
           f"{pr.ratio:.2f}x the straight bridge ({pr.straight_us_per_step:.2f} us), "
           f"{pr.history_s:g} s history, scenario {pr.scenario!r}")
     print(f"    its error against the fine reference {pr.max_rel_error:.2e} (merging off: "
-          f"{pr.max_rel_error_no_merge:.2e})")
+          f"{pr.max_rel_error_no_merge:.2e}); {pr.us_per_pair_step:.2f} us per pair (amortised)")
+    for b in (pr180, pra):
+        print(f"  path-mode wake, {b.history_s:g} s history  {b.us_per_pair_step:8.2f} us per generator-receiver "
+              f"pair per step (amortised; median {b.path_us_per_step:.2f} us/step, {b.nodes_per_generator} nodes, "
+              f"scenario {b.scenario!r})")
     return 0
 
 

@@ -475,13 +475,15 @@ def _thin(nodes, g, t_s, fine_age_s, coarse_interval_s):
     for k in range(n):
         s = (head - k) % cap
         te = nodes.t_emit[g, s]
+        # bins of emission time, with a margin against the rounding of t = k dt (a node laid at
+        # -11.000000000000002 s belongs with -11 s, not with -12 s)
         if t_s - te >= fine_age_s:
-            b = math.floor(te / coarse_interval_s)
+            b = math.floor(te / coarse_interval_s + 1e-6)
             if b == last_bin:
                 continue
             last_bin = b
         else:
-            last_bin = math.floor(te / coarse_interval_s)
+            last_bin = math.floor(te / coarse_interval_s + 1e-6)
         if w != k:
             d = (head - w) % cap
             for f in range(2):
@@ -622,10 +624,17 @@ def history_seed_pair(nodes, span_eff_m, g, t_s, tips_w, x_air_w, airspeed_mps, 
     node = np.empty((2, 3))
     ratio = max(1, int(round(transport.coarse_interval_s / interval)))
     fine_steps = int(math.floor(transport.fine_age_s / interval))
+    # the ages laid (oldest first), at most cap - 1 of them (the newest ones kept)
+    n_laid = 0
+    for k in range(n_steps + 1):
+        if k <= fine_steps or k % ratio == 0:
+            n_laid += 1
+    skip = max(0, n_laid - (cap - 1))
     for k in range(n_steps, -1, -1):
         if k > fine_steps and k % ratio != 0:
             continue
-        if k >= cap:
+        if skip > 0:
+            skip -= 1
             continue
         age = k * interval
         for f in range(2):

@@ -1,0 +1,103 @@
+"""The long-lived wake in real runs (JSBSim, the step loop, real MCAP files): the bundled B747's Gamma0
+on approach against M g / (rho V b0) with the model's own mass, the aircraft trimmed in and flown
+through the profile wind at their own heights, and the vortices recorded and reported by ``inspect``.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import replace
+
+import numpy as np
+import pytest
+
+from jsbsim_wake.cli.inspect import REPORT_AGES_S, summary
+from jsbsim_wake.jsbsim_io.properties import MEAN_WIND_NED, P
+from jsbsim_wake.physics.wind_profile import wind_ned_at_height
+from jsbsim_wake.record import load_run
+from jsbsim_wake.record.vortices import VORTEX_FIELDS, vortices_topic
+from jsbsim_wake.scenario import load_scenario
+from jsbsim_wake.sim.loop import StepLoop
+from jsbsim_wake.sim.run_summary import RunOptions
+from jsbsim_wake.telemetry import AC
+from jsbsim_wake.units import M_PER_FT
+
+G0_MPS2 = 9.80665
+
+
+@pytest.fixture(scope="module")
+def approach_loop():
+    sc = load_scenario("approach")
+    loop = StepLoop(sc, RunOptions(duration_s=2.0))
+    assert loop.start(), loop.reason
+    yield loop
+    loop.finish()
+
+
+def test_b747_gamma0_on_approach_is_weight_over_rho_v_b0(approach_loop):
+    """Kutta-Joukowski in level flight: Gamma0 = M g / (rho V b0), b0 = (pi/4) b, the model's mass."""
+    sim = approach_loop.sim
+    k = [v.name for v in sim.vehicles].index("heavy")
+    fdm = sim.vehicles[k].fdm
+    mass_kg = P.MASS_LB.to_si(fdm[P.MASS_LB.name])
+    assert 240e3 < mass_kg < 260e3                      # the bundled B747: 250 t
+    span_m = P.SPAN_FT.to_si(fdm[P.SPAN_FT.name])
+    assert span_m == pytest.approx(64.5, abs=0.5)
+    row = sim.telemetry.aircraft[k]
+    b0 = math.pi / 4.0 * span_m
+    expected = mass_kg * G0_MPS2 / (row[AC.RHO_KG_M3] * row[AC.VTAS_MPS] * b0)
+    assert row[AC.GAMMA_M2_S] == pytest.approx(expected, rel=0.03)
+
+
+def test_each_aircraft_flies_in_the_profile_wind_at_its_own_height(approach_loop):
+    loop = approach_loop
+    sim = loop.sim
+    profile = sim.ambient.profile
+    for _ in range(30):
+        loop.act()
+    winds = []
+    for k, v in enumerate(sim.vehicles):
+        h = sim.telemetry.aircraft[k, AC.ALT_M] - sim.ambient.ground_height_m
+        want = np.array(wind_ned_at_height(profile, h))
+        held = np.array([v.fdm[p.name] * M_PER_FT for p in MEAN_WIND_NED])
+        # written at the previous step's height: within a step's climb of the profile's shear
+        np.testing.assert_allclose(held, want, atol=1e-3)
+        winds.append(held)
+    # the follower is 70 m lower: a log profile gives it a weaker wind
+    assert winds[1][1] < winds[0][1] - 0.05
+
+
+def test_vortices_are_recorded_and_inspected(tmp_path):
+    sc = load_scenario("approach")
+    out = tmp_path / "approach.mcap"
+    loop = StepLoop(sc, RunOptions(duration_s=3.0, out_path=out))
+    loop.run()
+    run = load_run(out)
+    for name in ("heavy", "follower"):
+        assert run.counts[vortices_topic(name)] >= 3               # at least once per simulated second
+        t_s, fields = run.vortices[name][-1]
+        assert set(fields) == set(VORTEX_FIELDS)
+        lengths = {len(v) for v in fields.values()}
+        assert len(lengths) == 1 and lengths.pop() > 100
+        assert fields["age_s"][0] == 0.0 and fields["age_s"][-1] >= 179.0
+        assert np.all(np.diff(fields["age_s"]) > 0)
+        assert np.all(np.isfinite(fields["core_radius_m"])) and np.all(fields["core_radius_m"][1:] > 0)
+        # older vortices lie lower (they sank)
+        assert fields["right_d_m"][-1] > fields["right_d_m"][0] + 10.0
+    assert run.counts["/scene/vortices"] >= 3
+    doc = summary(run)["wake_vortices"]
+    heavy = doc["heavy"]
+    assert heavy["b0_m"] == pytest.approx(math.pi / 4 * 64.5, rel=0.01)
+    assert heavy["w0_mps"] == pytest.approx(heavy["gamma0_m2_s"] / (2 * math.pi * heavy["b0_m"]))
+    assert set(heavy["gamma_at_age_m2_s"]) == {f"{a:g}" for a in REPORT_AGES_S}
+    g = [heavy["gamma_at_age_m2_s"][f"{a:g}"] for a in REPORT_AGES_S]
+    assert all(x is not None for x in g) and g[0] >= g[-1]
+
+
+def test_the_short_wake_scenarios_keep_the_rigid_motion():
+    """Today's path-mode scenario sets none of the long-wake keys: its nodes move as before."""
+    sc = load_scenario("refueling-racetrack")
+    assert not sc.wake_path.pair_motion(False)
+    assert sc.wake_path.history_s == 3.0
+    assert replace(sc.wake_path, ground=True).pair_motion(False)
+    assert load_scenario("approach").wake_path.history_s == 180.0
