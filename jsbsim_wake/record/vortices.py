@@ -70,13 +70,13 @@ def sample_vortices(sim) -> dict[str, dict[str, list[float]]]:
         n = int(h.count[k])
         idx = (int(h.head[k]) - np.arange(n)) % h.capacity
         ages = t - h.t_emit[k, idx]
-        take = [0]
+        take: list[int] = []           # the nodes about every SAMPLE_SPACING_S of age after the tips
         next_age = SAMPLE_SPACING_S
-        for j in range(1, n):
+        for j in range(n):
             if ages[j] >= next_age - 1e-9 or j == n - 1:
                 take.append(j)
                 next_age = ages[j] + SAMPLE_SPACING_S
-        sel = idx[take] if n else idx[:0]
+        sel = idx[take]
         lag = (t - h.t_moved[k, sel])[:, None, None]
         pos = (h.pos_w[k, sel] + h.vel_w[k, sel] * lag - o) @ R.T     # (m, 2, 3) NED0, as the receivers use them
         tips = tel.filaments_ned_m[k, :, 0]                  # (2, 3) the tips now

@@ -55,7 +55,8 @@ class Nodes(NamedTuple):
     t2_star (n, cap): each node's onset of rapid decay (weather law; else the fixed T2*);
     t_moved (n, cap): when each node last moved, s (pair motion);
     vel_w (n, cap, 2, 3): the velocity of that move, world frame, m/s (0 in rigid motion): a node is
-    used at pos_w + vel_w (t - t_moved) (:func:`~.evaluate.gather_vertices`).
+    used at pos_w + vel_w (t - t_moved) (:func:`~.evaluate.gather_vertices`);
+    next_due (n,): the earliest time a node of the generator is due to move (pair motion; -inf: look).
     """
 
     pos_w: np.ndarray
@@ -69,6 +70,7 @@ class Nodes(NamedTuple):
     t2_star: np.ndarray
     t_moved: np.ndarray
     vel_w: np.ndarray
+    next_due: np.ndarray
 
 
 class Ambient(NamedTuple):
@@ -157,6 +159,7 @@ class WakeHistory:
         self.t2_star = np.zeros((n_generators, capacity))
         self.t_moved = np.zeros((n_generators, capacity))
         self.vel_w = np.zeros((n_generators, capacity, 2, 3))
+        self.next_due = np.full(n_generators, -np.inf)
         self.span_eff_m = np.asarray(span_eff_m, dtype=float).copy()
         self.transport = config.transport(profile_varies=profile_varies)
         self.ambient = ambient if ambient is not None else still_air()
@@ -165,7 +168,7 @@ class WakeHistory:
     def nodes_arrays(self) -> Nodes:
         """The arrays as the kernels take them."""
         return Nodes(self.pos_w, self.down_w, self.t_emit, self.gamma0, self.gamma, self.head, self.count,
-                     self.last_t, self.t2_star, self.t_moved, self.vel_w)
+                     self.last_t, self.t2_star, self.t_moved, self.vel_w, self.next_due)
 
     def emit(self, g: int, t_s: float, tips_w: np.ndarray, x_w: np.ndarray, gamma_m2_s: float) -> None:
         """Store a node for generator g: tips_w (2, 3) right/left tips, x_w its flight direction."""
@@ -284,6 +287,7 @@ def history_emit(nodes, g, t_s, tips_w, x_w, gamma_m2_s, t2_star):
     for f in range(2):
         for j in range(3):
             nodes.vel_w[g, h, f, j] = 0.0
+    nodes.next_due[g] = -np.inf       # pair motion: look at the nodes at the next advance
     nodes.last_t[g] = t_s
 
 
@@ -408,6 +412,14 @@ def history_advance_pair(nodes, span_eff_m, g, t_s, frame, transport, ambient):
     nodes: :class:`Nodes`; frame: :class:`NodeFrame` (generator g's); transport:
     :class:`~jsbsim_wake.physics.path_wake.config.Transport`; ambient: :class:`Ambient`.
     """
+    cap = nodes.pos_w.shape[1]
+    if t_s < nodes.next_due[g]:
+        # no node is due (most steps): only the oldest may have aged out
+        n = nodes.count[g]
+        while n > 0 and t_s - nodes.t_emit[g, (nodes.head[g] - (n - 1)) % cap] > transport.history_s:
+            n -= 1
+        nodes.count[g] = n
+        return
     decay_code, decay_params = transport.decay_code, transport.decay_params
     scratch = decay_params.copy()
     fine_due = transport.sample_interval_s - 1e-9
@@ -422,6 +434,7 @@ def history_advance_pair(nodes, span_eff_m, g, t_s, frame, transport, ambient):
     keep = n
     old = False
     moved = False
+    next_due = np.inf
     for k in range(n):
         s = (nodes.head[g] - k) % cap
         age = t_s - nodes.t_emit[g, s]
@@ -433,8 +446,11 @@ def history_advance_pair(nodes, span_eff_m, g, t_s, frame, transport, ambient):
             old = True
         dt = t_s - nodes.t_moved[g, s]
         if dt < (fine_due if young else coarse_due):
+            # due at its own interval (a young node may turn old first: then later, never earlier)
+            next_due = min(next_due, nodes.t_moved[g, s] + (fine_due if young else coarse_due))
             continue
         moved = True
+        next_due = min(next_due, t_s + (fine_due if age + fine_due < transport.fine_age_s else coarse_due))
         g0 = nodes.gamma0[g, s]
         t0 = reference_time_s(g0, b)
         t2 = nodes.t2_star[g, s]
@@ -448,6 +464,7 @@ def history_advance_pair(nodes, span_eff_m, g, t_s, frame, transport, ambient):
         nodes.t_moved[g, s] = t_s
     keep = _drop_negligible(nodes, g, keep)
     nodes.count[g] = keep
+    nodes.next_due[g] = next_due
     if old and moved:
         _thin(nodes, g, t_s, transport.fine_age_s, transport.coarse_interval_s)
 
