@@ -41,7 +41,8 @@ def test_the_shipped_layout_is_the_generated_one_and_names_real_topics(name):
     panels = {p["panelType"]: p for p in _panels(json.loads(text)["content"])}
     assert set(panels) == {"ThreeDee", "Map", "Plot"}
     three_d = panels["ThreeDee"]["config"]
-    assert three_d["followTf"] in names and set(three_d["topics"]) == {"/scene", "/scene/aircraft"}
+    assert three_d["followTf"] in names and set(three_d["topics"]) == {"/scene", "/scene/aircraft",
+                                                                            "/scene/vortices"}
     assert panels["Map"]["config"]["followTopic"] in topics
     plots = [p for p in _panels(json.loads(text)["content"]) if p["panelType"] == "Plot"]
     assert len(plots) == 2 * sum(k >= 0 for k in leader_index)

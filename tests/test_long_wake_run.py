@@ -10,11 +10,14 @@ from dataclasses import replace
 
 import numpy as np
 import pytest
+from jsonschema import Draft202012Validator
 
 from jsbsim_wake.cli.inspect import REPORT_AGES_S, summary
 from jsbsim_wake.jsbsim_io.properties import MEAN_WIND_NED, P
 from jsbsim_wake.physics.wind_profile import wind_ned_at_height
 from jsbsim_wake.record import load_run
+from jsbsim_wake.record.schemas import schema_dict
+from jsbsim_wake.record.topics import SchemaName
 from jsbsim_wake.record.vortices import VORTEX_FIELDS, vortices_topic
 from jsbsim_wake.scenario import load_scenario
 from jsbsim_wake.sim.loop import StepLoop
@@ -73,14 +76,23 @@ def test_vortices_are_recorded_and_inspected(tmp_path):
     loop = StepLoop(sc, RunOptions(duration_s=3.0, out_path=out))
     loop.run()
     run = load_run(out)
+    validator = Draft202012Validator(schema_dict(SchemaName.VORTICES))
     for name in ("heavy", "follower"):
         assert run.counts[vortices_topic(name)] >= 3               # at least once per simulated second
         t_s, fields = run.vortices[name][-1]
         assert set(fields) == set(VORTEX_FIELDS)
+        validator.validate({"timestamp": {"sec": 0, "nsec": 0}, **{k: v.tolist() for k, v in fields.items()}})
         lengths = {len(v) for v in fields.values()}
         assert len(lengths) == 1 and lengths.pop() > 100
-        assert fields["age_s"][0] == 0.0 and fields["age_s"][-1] >= 179.0
+        assert fields["age_s"][0] == 0.0
         assert np.all(np.diff(fields["age_s"]) > 0)
+        ratio = fields["gamma_right_m2_s"][-1] / fields["gamma_right_m2_s"][0]
+        if name == "heavy":
+            # the heavy's wake is still strong at 180 s (eps* 0.11: rapid decay from about 84 s)
+            assert fields["age_s"][-1] >= 179.0 and ratio > 0.1
+        else:
+            # the 737's (eps* 0.09 on its own t0 of 15 s) falls below 1 % well before: dropped there
+            assert 60.0 < fields["age_s"][-1] < 179.0 and ratio >= 0.01
         assert np.all(np.isfinite(fields["core_radius_m"])) and np.all(fields["core_radius_m"][1:] > 0)
         # older vortices lie lower (they sank)
         assert fields["right_d_m"][-1] > fields["right_d_m"][0] + 10.0

@@ -16,6 +16,8 @@ from pathlib import Path
 from typing import Any
 
 import pytest
+
+from jsbsim_wake.record.vortices import VORTEX_FIELDS
 from mcap.reader import make_reader
 
 import synthetic_run as syn
@@ -174,12 +176,16 @@ def test_schema_text_is_a_valid_ros2msg_definition(run_file: Path) -> None:
     assert summary is not None
     schemas = {s.name: s for s in summary.schemas.values() if s.encoding == "ros2msg"}
     assert set(schemas) == {"jsbsim_wake/msg/AircraftState", "jsbsim_wake/msg/AircraftWake",
-                            "jsbsim_wake/msg/AircraftAutopilot"}
+                            "jsbsim_wake/msg/AircraftAutopilot", "jsbsim_wake/msg/WakeVortices"}
     for schema in schemas.values():
         types = parse_ros2msg(schema.data.decode())
         assert types["builtin_interfaces/Time"] == [("int32", "sec"), ("uint32", "nanosec")]
         assert types[""][0] == ("builtin_interfaces/Time", "timestamp")
-        assert types[""][1] == ("float64", "t_s")
+        if schema.name == "jsbsim_wake/msg/WakeVortices":
+            # the sequences the issue lists, exactly (no t_s: the stamp is the time)
+            assert types[""][1:] == [("float64[]", name) for name in VORTEX_FIELDS]
+        else:
+            assert types[""][1] == ("float64", "t_s")
         # every type used is a primitive or defined in the text
         for fields in types.values():
             for field_type, _ in fields:

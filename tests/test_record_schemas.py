@@ -43,7 +43,8 @@ def test_every_message_validates(run_file: Path) -> None:
                 Draft202012Validator.check_schema(document)
                 validators[schema.id] = Draft202012Validator(document)
             validators[schema.id].validate(json.loads(message.data))
-    assert seen == {cdr.ROS2_TYPE.get(s, s.value) for s in SchemaName}
+    # the vortices are written in path mode only (their messages: tests/test_long_wake_run.py)
+    assert seen == {cdr.ROS2_TYPE.get(s, s.value) for s in SchemaName if s is not SchemaName.VORTICES}
     assert set(cdr.ROS2_TYPE) == {SchemaName.STATE, SchemaName.WAKE, SchemaName.AUTOPILOT}
 
 

@@ -17,7 +17,8 @@ Two strategies, chosen by ``Run.switches[SWITCH.PATH]``:
   descent, decay - and, every ``sample_interval_s``, a node is laid at its
   effective tips; for every receiver behind a generator (the straight mode's
   rule: the vortex age along the generator's velocity is > 0) the history is
-  expressed in the receiver's local NED frame and
+  expressed in the receiver's local NED frame (pair motion: each node moved on
+  by its last velocity to the step's time, :class:`~jsbsim_wake.physics.path_wake.Nodes`) and
   :func:`~jsbsim_wake.physics.path_wake.path_evaluate` gives the effective
   wind, gradients and rates.  The history starts as a straight, steady past
   (the trimmed state the run starts from).

@@ -11,10 +11,14 @@ pair then evolves:
   in a *world* frame that is Cartesian and fixed: the co-simulation uses ECEF
   (exact for runs of any length: no tangent-plane drift), tests use a flat
   NED frame.
-* **transport** - each node drifts with the ambient wind and descends under
-  the pair's mutual induction at ``w = Gamma(age) / (2 pi b')`` along
-  ``x_w x (right - left)`` normalised (down in level flight; tilted with the
-  bank at emission, so a banked pair moves normal to its own plane).
+* **transport** - rigid motion (the short wake): each node drifts with the
+  ambient wind and descends under the pair's mutual induction at
+  ``w = Gamma(age) / (2 pi b')`` along ``x_w x (right - left)`` normalised
+  (down in level flight; tilted with the bank at emission, so a banked pair
+  moves normal to its own plane).  Pair motion (the long-lived wake,
+  :class:`~.config.VortexMotion`): each vortex on its own with the mean wind
+  at its own height, the other's induction and the ground's images
+  (:mod:`.transport`, :mod:`.history`).
 * **decay** - the circulation of a node is ``Gamma0 * f(t*)``, ``t* = age/t0``,
   ``t0 = b'/w0 = 2 pi b'^2 / Gamma0`` (Gamma0, b': at emission).  ``f`` is the
   two-phase form of the P2P model (Holzaepfel, "Probabilistic two-phase wake
