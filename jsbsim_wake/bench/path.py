@@ -29,6 +29,7 @@ from dataclasses import asdict, dataclass, replace
 from pathlib import Path
 
 import numpy as np
+from numba import njit
 
 from jsbsim_wake.bench.coupling import relative_error
 from jsbsim_wake.physics.averaging import combine
@@ -46,6 +47,13 @@ from jsbsim_wake.telemetry import AC, PAIR
 DEFAULT_SCENARIO = "refueling-racetrack"
 
 
+@njit(cache=True)
+def _dispatch_floor(run, frames, tel, receivers, wake, path) -> None:
+    """Takes what :func:`couple_path` takes and does nothing: the cost of calling a compiled stage
+    with these structures from Python, which the run's compiled step does not pay."""
+    return None
+
+
 @dataclass(frozen=True)
 class PathBench:
     scenario: str
@@ -58,7 +66,9 @@ class PathBench:
     #: per sample interval, not every step) of each block's mean; robust to the machine's own spikes
     path_mean_us_per_step: float
     pairs: int                       #: generator-receiver pairs coupled (median over the steps)
-    us_per_pair_step: float          #: path_mean_us_per_step / pairs (every generator's history included)
+    #: (path_mean_us_per_step - dispatch_us) / pairs (every generator's history included)
+    us_per_pair_step: float
+    dispatch_us: float               #: the Python -> compiled call of the stage alone (median), subtracted
     evaluations_per_step: int        #: Biot-Savart field evaluations of the path kernel
     max_rel_error: float | None           #: path kernel against the fine reference (merging on); None: not measured
     max_rel_error_no_merge: float | None  #: the same with merging off (quadrature alone); None: not measured
@@ -95,7 +105,8 @@ def run(scenario: str = DEFAULT_SCENARIO, steps: int = 600, config: PathWakeConf
     tel.aircraft[:] = parts.tel.aircraft
     straight()
     flown()      # compile / load caches; seeds the history
-    t_straight, t_path, evals, pairs = [], [], [], []
+    t_straight, t_path, evals, pairs, t_call = [], [], [], [], []
+    _dispatch_floor(parts.run, parts.frames, tel, parts.receivers, wake, path)
     clock = time.perf_counter_ns
     for _ in range(steps):
         loop.act()             # the next step, sensed by the loop itself
@@ -107,6 +118,8 @@ def run(scenario: str = DEFAULT_SCENARIO, steps: int = 600, config: PathWakeConf
         t1 = clock()
         flown()
         t2 = clock()
+        _dispatch_floor(parts.run, parts.frames, tel, parts.receivers, wake, path)
+        t_call.append(clock() - t2)
         t_straight.append(t1 - t0)
         t_path.append(t2 - t1)
         evals.append(int(path.evaluations[0]))
@@ -117,6 +130,7 @@ def run(scenario: str = DEFAULT_SCENARIO, steps: int = 600, config: PathWakeConf
     usable = len(t_path) // block * block
     p_mean = float(np.median(np.asarray(t_path[:usable], float).reshape(-1, block).mean(axis=1))) / 1e3
     n_pairs = max(1, int(np.median(pairs)))
+    call_us = float(np.median(t_call)) / 1e3
     err = err_nm = None
     if accuracy:
         err = kernel_error(parts, tel, path, history, cfg)
@@ -125,7 +139,8 @@ def run(scenario: str = DEFAULT_SCENARIO, steps: int = 600, config: PathWakeConf
     return PathBench(scenario=sc.name, history_s=cfg.history_s,
                      nodes_per_generator=int(history.count.max()),
                      straight_us_per_step=s_us, path_us_per_step=p_us, ratio=p_us / s_us,
-                     path_mean_us_per_step=p_mean, pairs=n_pairs, us_per_pair_step=p_mean / n_pairs,
+                     path_mean_us_per_step=p_mean, pairs=n_pairs,
+                     us_per_pair_step=max(p_mean - call_us, 0.0) / n_pairs, dispatch_us=call_us,
                      evaluations_per_step=int(np.median(evals)), max_rel_error=err,
                      max_rel_error_no_merge=err_nm)
 
@@ -356,7 +371,8 @@ def format_text(r: PathBench) -> str:
         f"  coupling, straight (paper filaments)  {r.straight_us_per_step:8.2f} us/step",
         f"  coupling, path                        {r.path_us_per_step:8.2f} us/step   ratio {r.ratio:.2f}"
         f"   ({r.evaluations_per_step} field evaluations/step)",
-        f"    amortised {r.path_mean_us_per_step:.2f} us/step over {r.pairs} coupled pair(s): "
+        f"    amortised {r.path_mean_us_per_step:.2f} us/step, of which {r.dispatch_us:.2f} us calling it from "
+        f"Python (not paid in the run's compiled step); {r.pairs} coupled pair(s): "
         f"{r.us_per_pair_step:.2f} us per generator-receiver pair per step",
         f"  kernel vs fine reference           " + ("not measured (--no-accuracy)" if r.max_rel_error is None else
                                                      f"{r.max_rel_error:.2e} (merging off: {r.max_rel_error_no_merge:.2e})")])

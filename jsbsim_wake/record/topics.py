@@ -14,6 +14,9 @@ Frames
 Scene
 -----
 ``/scene``           the wake filaments (world frame), one ``SceneUpdate`` per step.
+``/scene/vortices``  path mode: every generator's vortex centrelines, coloured by Gamma / Gamma0,
+                     once per simulated second with ``/aircraft/<name>/vortices``
+                     (schema ``jsbsim_wake.WakeVortices``, :mod:`~jsbsim_wake.record.vortices`).
 ``/scene/aircraft``  the aircraft shapes: in each aircraft's own frame,
                      ``frame_locked`` (so ``/tf`` moves them) and lifetime 0
                      (they persist until replaced).  They never change, so

@@ -29,9 +29,10 @@ from collections.abc import Mapping
 import numpy as np
 
 from jsbsim_wake.physics.vortex import core_parameters
-from jsbsim_wake.record.cdr import ENCAPSULATION, TIME_TYPE, _dependency, _SEPARATOR  # noqa: F401
+from jsbsim_wake.record.cdr import ENCAPSULATION, TIME_TYPE, _dependency
 from jsbsim_wake.record.schemas import schema_dict
-from jsbsim_wake.record.topics import SchemaName, WORLD_FRAME
+from jsbsim_wake.record.topics import WORLD_FRAME, SchemaName
+from jsbsim_wake.telemetry import AC
 
 #: the sequences of a message, in order
 VORTEX_FIELDS: tuple[str, ...] = ("age_s", "left_n_m", "left_e_m", "left_d_m", "right_n_m", "right_e_m",
@@ -66,7 +67,7 @@ def sample_vortices(sim) -> dict[str, dict[str, list[float]]]:
     R, o = run.R_ned0_from_ecef, run.origin_ecef_m
     out: dict[str, dict[str, list[float]]] = {}
     for k, v in enumerate(sim.vehicles):
-        t = float(tel.aircraft[k, 0])
+        t = float(tel.aircraft[k, AC.T_S])
         n = int(h.count[k])
         idx = (int(h.head[k]) - np.arange(n)) % h.capacity
         ages = t - h.t_emit[k, idx]
@@ -80,7 +81,7 @@ def sample_vortices(sim) -> dict[str, dict[str, list[float]]]:
         lag = (t - h.t_moved[k, sel])[:, None, None]
         pos = (h.pos_w[k, sel] + h.vel_w[k, sel] * lag - o) @ R.T     # (m, 2, 3) NED0, as the receivers use them
         tips = tel.filaments_ned_m[k, :, 0]                  # (2, 3) the tips now
-        gamma_now = float(tel.aircraft[k, 62])
+        gamma_now = float(tel.aircraft[k, AC.GAMMA_M2_S])
         age = np.concatenate(([0.0], ages[take]))
         gam = np.concatenate(([gamma_now], h.gamma[k, sel]))
         g0 = np.concatenate(([gamma_now], h.gamma0[k, sel]))

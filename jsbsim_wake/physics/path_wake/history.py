@@ -13,8 +13,10 @@ Two motions (:class:`~jsbsim_wake.physics.path_wake.config.VortexMotion`):
   own with the mean wind at its own height (:mod:`~jsbsim_wake.physics.wind_profile`),
   the other vortex's induction and, with the ground on, the images of both
   (:mod:`.transport`).  Nodes younger than ``fine_age_s`` move at every sample
-  interval, older ones at every ``coarse_interval_s`` (midpoint rule, RK2, over the
-  time since each node last moved), and old nodes are thinned to one per coarse
+  interval after their emission, then every ``coarse_interval_s`` (midpoint rule,
+  RK2, over the time since each node last moved; in between a node carries on at
+  the velocity of its last move, which changes on the scale of t0, tens of
+  seconds), and nodes older than ``fine_age_s`` are thinned to one per coarse
   interval (the newest of each interval of emission times).  The motion is computed
   in the generator's local NED frame (:class:`NodeFrame`): a node's height above the
   ground is the generator's less the node's down offset plus the earth's drop
@@ -403,8 +405,8 @@ def _move_pair_node(nodes, g, s, frame, dt_s, gamma_m2_s, core_radius_m, transpo
 def history_advance_pair(nodes, span_eff_m, g, t_s, frame, transport, ambient):
     """Pair motion: move and decay generator g's nodes that are due at t_s; drop and thin.
 
-    A node younger than ``fine_age_s`` is due once a sample interval has passed since it
-    last moved, an older one once a coarse interval has; each due node moves over the
+    A node is due a sample interval after its emission, then every coarse interval (between
+    moves it carries on at the velocity of its last move); each due node moves over the
     time since then (midpoint rule) with the circulation at the middle of that time and
     the core of the two-phase law (:func:`~.decay.core_radius_m` from 0; none with ``decay = "none"``).  Then the oldest
     nodes go once older than ``history_s`` or negligible, and nodes older than
@@ -441,16 +443,18 @@ def history_advance_pair(nodes, span_eff_m, g, t_s, frame, transport, ambient):
         if age > transport.history_s:
             keep = k
             break
-        young = age < transport.fine_age_s
-        if not young:
+        if age >= transport.fine_age_s:
             old = True
+        # a new node moves one sample interval after its emission, then every coarse interval (it
+        # carries on at its last velocity in between: the motion changes on the scale of t0)
+        first = nodes.t_moved[g, s] == nodes.t_emit[g, s]
+        due = fine_due if first else coarse_due
         dt = t_s - nodes.t_moved[g, s]
-        if dt < (fine_due if young else coarse_due):
-            # due at its own interval (a young node may turn old first: then later, never earlier)
-            next_due = min(next_due, nodes.t_moved[g, s] + (fine_due if young else coarse_due))
+        if dt < due:
+            next_due = min(next_due, nodes.t_moved[g, s] + due)
             continue
         moved = True
-        next_due = min(next_due, t_s + (fine_due if age + fine_due < transport.fine_age_s else coarse_due))
+        next_due = min(next_due, t_s + coarse_due)
         g0 = nodes.gamma0[g, s]
         t0 = reference_time_s(g0, b)
         t2 = nodes.t2_star[g, s]
@@ -667,6 +671,13 @@ def history_seed_pair(nodes, span_eff_m, g, t_s, tips_w, x_air_w, airspeed_mps, 
             nodes.down_w[g, s, j] = down[j]
         nodes.gamma[g, s] = gamma_m2_s * _node_decay(decay_code, transport.decay_params, scratch, t2, age / t0)
         nodes.t_moved[g, s] = t_s
+        # its velocity now: the slope of the pair's path at this age (local NED -> world)
+        ka = k if k > 0 else 1
+        for f in range(2):
+            for i in range(3):
+                nodes.vel_w[g, s, f, i] = (R[0, i] * (path[ka, f, 0] - path[ka - 1, f, 0])
+                                           + R[1, i] * (path[ka, f, 1] - path[ka - 1, f, 1])
+                                           + R[2, i] * (path[ka, f, 2] - path[ka - 1, f, 2])) / interval
     nodes.last_t[g] = t_s
     nodes.count[g] = _drop_negligible(nodes, g, nodes.count[g])
 
