@@ -240,6 +240,10 @@ class LiveSink:
             del self._events[0]
         self._send_events()
 
+    def vortices(self, payload: bytes) -> None:
+        """Offer one sampling of the generators' centrelines (dropped, like a block, when the pipe is busy)."""
+        self._offer(frame_bytes(Frame.VORTICES, payload))
+
     #: Foxglove clients see the run end when it stops (jsbsim_wake.run_outputs)
     serves_clients = True
 

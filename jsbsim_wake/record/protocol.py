@@ -29,6 +29,7 @@ class Frame(IntEnum):
     SYNC = 4     #: empty; the child answers ``synced`` once everything before it is on disk
     FINISH = 5   #: JSON: {"reason": finish reason, "status": more string fields of the status record}
     SOLO = 6     #: uint32 rows, uint32 aircraft, then float64 (rows, aircraft, 3): the solo run's t_s, thrust, fuel flow
+    VORTICES = 7  #: JSON: {"t_s": t, "generators": {name: sequences}} (:mod:`~jsbsim_wake.record.vortices`)
 
 
 class Reply:

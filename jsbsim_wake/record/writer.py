@@ -162,6 +162,27 @@ class McapRun:
                                             dtype=np.int64),
                                    np.repeat(log_ns[start:stop], n),
                                    np.concatenate(([0], np.cumsum(sizes)[:-1])).astype(np.int64))
+    def write_vortices(self, payload: bytes) -> None:
+        """Each generator's centrelines on ``/aircraft/<name>/vortices`` and the scene's lines on
+        ``/scene/vortices`` (channels added at the first sampling: straight-mode files have none)."""
+        from jsbsim_wake.record import vortices
+        doc = json.loads(payload)
+        t_ns = int(round(float(doc["t_s"]) * 1e9)) + self._layout.start_time_ns
+        gens = doc["generators"]
+        for name in gens:
+            topic = vortices.vortices_topic(name)
+            if topic not in self._channels:
+                self._channels[topic] = self._file.add_channel(topic, message_encoding(SchemaName.VORTICES),
+                                                               self._schema_ids[SchemaName.VORTICES.value])
+        if vortices.SCENE_VORTICES_TOPIC not in self._channels:
+            self._channels[vortices.SCENE_VORTICES_TOPIC] = self._file.add_channel(
+                vortices.SCENE_VORTICES_TOPIC, message_encoding(SchemaName.SCENE_UPDATE),
+                self._schema_ids[SchemaName.SCENE_UPDATE.value])
+        for name, fields in gens.items():
+            channel = self._channels[vortices.vortices_topic(name)]
+            self._events.append((channel, t_ns, message_record(channel, t_ns, vortices.encode(t_ns, fields))))
+        channel = self._channels[vortices.SCENE_VORTICES_TOPIC]
+        self._events.append((channel, t_ns, message_record(channel, t_ns, vortices.scene_update(t_ns, gens))))
 
     def flush(self) -> None:
         self._write_chunk(None)
@@ -259,6 +280,8 @@ def serve(stdin: BinaryIO, reply_fd: int) -> int:
                     run.write_events(payload)
                 elif kind is Frame.SOLO:
                     run.write_solo(payload)
+                elif kind is Frame.VORTICES:
+                    run.write_vortices(payload)
                 elif kind is Frame.SYNC:
                     run.flush()
                     reply(Reply.SYNCED)

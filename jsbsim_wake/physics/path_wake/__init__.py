@@ -11,10 +11,14 @@ pair then evolves:
   in a *world* frame that is Cartesian and fixed: the co-simulation uses ECEF
   (exact for runs of any length: no tangent-plane drift), tests use a flat
   NED frame.
-* **transport** - each node drifts with the ambient wind and descends under
-  the pair's mutual induction at ``w = Gamma(age) / (2 pi b')`` along
-  ``x_w x (right - left)`` normalised (down in level flight; tilted with the
-  bank at emission, so a banked pair moves normal to its own plane).
+* **transport** - rigid motion (the short wake): each node drifts with the
+  ambient wind and descends under the pair's mutual induction at
+  ``w = Gamma(age) / (2 pi b')`` along ``x_w x (right - left)`` normalised
+  (down in level flight; tilted with the bank at emission, so a banked pair
+  moves normal to its own plane).  Pair motion (the long-lived wake,
+  :class:`~.config.VortexMotion`): each vortex on its own with the mean wind
+  at its own height, the other's induction and the ground's images
+  (:mod:`.transport`, :mod:`.history`).
 * **decay** - the circulation of a node is ``Gamma0 * f(t*)``, ``t* = age/t0``,
   ``t0 = b'/w0 = 2 pi b'^2 / Gamma0`` (Gamma0, b': at emission).  ``f`` is the
   two-phase form of the P2P model (Holzaepfel, "Probabilistic two-phase wake
@@ -81,8 +85,11 @@ from jsbsim_wake.physics.path_wake.config import (DECAY_CODE, NEAR_FIELD_CODE, D
                                                   NearField, PathWakeConfig, Transport, WakeOptions,
                                                   decay_factor, initial_descent_speed_mps, reference_time_s)
 from jsbsim_wake.physics.path_wake.evaluate import effective_path_wake, gather_vertices, path_evaluate, to_body
-from jsbsim_wake.physics.path_wake.history import (Nodes, Vertices, WakeHistory, descent_distance_m,
-                                                   history_advance, history_emit, history_seed_straight)
+from jsbsim_wake.physics.path_wake.config import VortexMotion
+from jsbsim_wake.physics.path_wake.history import (Ambient, NodeFrame, Nodes, Vertices, WakeHistory,
+                                                   descent_distance_m, history_advance, history_advance_pair,
+                                                   history_capacity, history_emit, history_seed_pair,
+                                                   history_seed_straight, node_onset_star, still_air)
 from jsbsim_wake.physics.path_wake.merge import FAR_RATIO, wake_line_integrals
 from jsbsim_wake.physics.path_wake.segment import (ACCEPT_RATIO, MAX_PIECES, SEMI_INFINITE_PROXY_M,
                                                    far_segment_integrals, segment_distance_m,
@@ -90,10 +97,11 @@ from jsbsim_wake.physics.path_wake.segment import (ACCEPT_RATIO, MAX_PIECES, SEM
 
 __all__ = [
     "ACCEPT_RATIO", "DECAY_CODE", "FAR_RATIO", "MAX_PIECES", "NEAR_FIELD_CODE", "SEMI_INFINITE_PROXY_M",
-    "DecayLaw", "DecayParameters", "NearField", "Nodes", "PathWakeConfig", "Transport", "Vertices",
-    "WakeHistory", "WakeOptions",
+    "Ambient", "DecayLaw", "DecayParameters", "NearField", "NodeFrame", "Nodes", "PathWakeConfig", "Transport",
+    "Vertices", "VortexMotion", "WakeHistory", "WakeOptions",
     "decay_factor", "descent_distance_m", "effective_path_wake", "far_segment_integrals",
-    "gather_vertices", "history_advance", "history_emit", "history_seed_straight",
+    "gather_vertices", "history_advance", "history_advance_pair", "history_capacity", "history_emit",
+    "history_seed_pair", "history_seed_straight", "node_onset_star", "still_air",
     "initial_descent_speed_mps", "path_evaluate", "reference_time_s", "segment_distance_m",
     "segment_line_integrals", "to_body", "wake_line_integrals",
 ]
