@@ -155,6 +155,7 @@ class P:
     V_DOWN_FPS = Prop("velocities/v-down-fps", Unit.FT_S, _R, "ground velocity, down (NED)")
     VTAS_FPS = Prop("velocities/vt-fps", Unit.FT_S, _R, "true airspeed")
     VCAS_FPS = Prop("velocities/vc-fps", Unit.FT_S, _R, "calibrated airspeed")
+    MACH = Prop("velocities/mach", Unit.NONE, _R, "Mach number")
     P_RAD_S = Prop("velocities/p-rad_sec", Unit.RAD_S, _R, "body roll rate (w.r.t. ECEF), body x")
     Q_RAD_S = Prop("velocities/q-rad_sec", Unit.RAD_S, _R, "body pitch rate, body y")
     R_RAD_S = Prop("velocities/r-rad_sec", Unit.RAD_S, _R, "body yaw rate, body z")
@@ -193,6 +194,9 @@ class P:
     N_AERO_LBFFT = Prop("moments/n-aero-lbsft", Unit.LBF_FT, _R,
                         "aero yawing moment about the c.g., body z")
 
+    NZ = Prop("accelerations/Nz", Unit.NONE, _R,
+              "load factor at the c.g., body z, positive up (1 in unaccelerated level flight at zero pitch)")
+
     # --- geometry ------------------------------------------------------------
     SPAN_FT = Prop("metrics/bw-ft", Unit.FT, _R, "wing span")
     AREA_FT2 = Prop("metrics/Sw-sqft", Unit.FT2, _R, "wing reference area")
@@ -216,6 +220,11 @@ class P:
                          required=False)
     YAW_TRIM_CMD = Prop("fcs/yaw-trim-cmd-norm", Unit.NORM, _RW, "yaw trim (JSBSim's trim sets it)",
                         required=False)
+    LEFT_AILERON_POS_RAD = Prop("fcs/left-aileron-pos-rad", Unit.RAD, _R,
+                                "left aileron deflection (the airliners' and c172p's roll terms read it; the f16's read "
+                                "fcs/aileron-pos-rad, before its speed compensation)",
+                                required=False)
+    FLAP_CMD = Prop("fcs/flap-cmd-norm", Unit.NORM, _W, "flap command, 0 up .. 1 fully down", required=False)
     GEAR_CMD = Prop("gear/gear-cmd-norm", Unit.NORM, _RW, "landing gear command, 0 up .. 1 down",
                     required=False)
     MIXTURE_CMD = Prop("fcs/mixture-cmd-norm[{i}]", Unit.NORM, _RW,
@@ -227,6 +236,9 @@ class P:
                           "fuel flow of engine i", required=False)
     MAGNETO_CMD = Prop("propulsion/magneto_cmd", Unit.FLAG, _W,
                        "magneto switch of the piston engines (3: both; write-only)", required=False)
+    ALL_ENGINES_SET_RUNNING = Prop("propulsion/set-running", Unit.FLAG, _W,
+                                   "write -1 to start every engine at once (also the piston engines, which "
+                                   "engine[i]/set-running leaves stopped on the c172p)")
     ENGINE_SET_RUNNING = Prop("propulsion/engine[{i}]/set-running", Unit.FLAG, _RW,
                               "1 starts engine i at once")
     TANK_CONTENTS_LB = Prop("propulsion/tank[{i}]/contents-lbs", Unit.LB, _R, "fuel in tank i")
@@ -296,6 +308,7 @@ class P:
     IC_VWIND_MAG_FPS = Prop("ic/vw-mag-fps", Unit.FT_S, _RW,
                             "horizontal wind of the initial condition (its airspeed vector minus its ground "
                             "velocity: the opposite of FGWinds' sign, see jsbsim_io.wind)")
+    IC_P_RAD_S = Prop("ic/p-rad_sec", Unit.RAD_S, _RW, "initial body roll rate")
     IC_PSI_RAD = Prop("ic/psi-true-rad", Unit.RAD, _RW, "initial true heading")
     IC_GAMMA_RAD = Prop("ic/gamma-rad", Unit.RAD, _RW, "initial flight-path angle")
     IC_ALPHA_RAD = Prop("ic/alpha-rad", Unit.RAD, _RW, "initial angle of attack")
