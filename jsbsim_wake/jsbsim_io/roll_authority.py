@@ -305,4 +305,11 @@ def _initial_rate_damping(fdm, probe: _Probe, trim_cmd: float, dp: float) -> flo
     return (moments[0] - moments[1]) / (2.0 * dp)
 
 
-__all__ = ["FlightCondition", "IdentificationChecks", "RollIdentification", "identify_roll_authority", "trimmed_fdm"]
+def condition_from_trim(trim, *, flaps_norm: float = 0.0, gear_down: bool = False) -> FlightCondition:
+    """The :class:`FlightCondition` of a run's trim point (:class:`~jsbsim_wake.control.signals.TrimPoint`:
+    its height above JSBSim's sea level and true airspeed), with the flaps and gear it flew."""
+    return FlightCondition(float(trim.alt_m), float(trim.airspeed_mps), flaps_norm, gear_down)
+
+
+__all__ = ["FlightCondition", "IdentificationChecks", "RollIdentification", "condition_from_trim",
+           "identify_roll_authority", "trimmed_fdm"]
