@@ -22,6 +22,10 @@ AUTHORITY = RollAuthority(model="f16", altitude_m=7620.0, airspeed_mps=149.19, f
                           l_max_left_nm=-29375.0, l_p_nm_s_rad=-19296.0)
 
 
+#: the definitions' own tests count every sample (the start-up allowance has a test of its own)
+ALL = SeverityThresholds(settle_s=0.0)
+
+
 def _turn(bank_rad: float, airspeed_mps: float, n: int, dt_s: float = DT_S):
     """A steady level coordinated turn: ground velocity rotating at g tan(phi) / V."""
     t = np.arange(n) * dt_s
@@ -43,7 +47,7 @@ def test_load_factor_of_a_steady_turn_is_one_over_cos_bank() -> None:
     n_z2 = load_factor_z(t2, v2, np.zeros(n), np.full(n, 0.12), np.zeros(n))
     np.testing.assert_allclose(n_z2[1:], math.cos(0.12), rtol=1e-15)
     f = severity_figures(t2, np.zeros(n), np.full(n, 0.12), np.zeros(n), np.zeros(n), v2, np.zeros(n),
-                         np.zeros(n), np.full(n, 150.0), AUTHORITY, SeverityThresholds(), DT_S)
+                         np.zeros(n), np.full(n, 150.0), AUTHORITY, ALL, DT_S)
     assert f.peak_delta_n_z == 0.0
 
 
@@ -53,11 +57,11 @@ def test_pull_up_of_half_a_g() -> None:
     t = np.arange(n) * DT_S
     v = np.stack((np.full(n, 150.0), np.zeros(n), -0.45 * G0_MPS2 * t), axis=-1)
     f = severity_figures(t, np.zeros(n), np.zeros(n), np.zeros(n), np.zeros(n), v, np.zeros(n), np.zeros(n),
-                         np.full(n, 150.0), AUTHORITY, SeverityThresholds(), DT_S)
+                         np.full(n, 150.0), AUTHORITY, ALL, DT_S)
     assert f.peak_delta_n_z == pytest.approx(0.45, rel=1e-12)
     np.testing.assert_allclose(load_factor_z(t, v, np.zeros(n), np.zeros(n), np.zeros(n))[1:], 1.45, rtol=1e-12)
-    assert exceedances(f, SeverityThresholds())["delta_n_z"] is False
-    assert exceedances(f, SeverityThresholds(delta_n_z_g=0.4))["delta_n_z"] is True
+    assert exceedances(f, ALL)["delta_n_z"] is False
+    assert exceedances(f, SeverityThresholds(delta_n_z_g=0.4, settle_s=0.0))["delta_n_z"] is True
 
 
 def test_bank_roll_rate_altitude_rcr_and_encounter_time_known_answers() -> None:
@@ -69,7 +73,7 @@ def test_bank_roll_rate_altitude_rcr_and_encounter_time_known_answers() -> None:
     p_eff = np.where((t >= 2.0) & (t < 4.0), 0.4, 0.0)         # 2 s of a steady vortex roll rate
     v = np.tile([149.19, 0.0, 0.0], (n, 1))
     f = severity_figures(t, phi, np.zeros(n), np.zeros(n), p, v, h, p_eff, np.full(n, 149.19), AUTHORITY,
-                         SeverityThresholds(), DT_S, reference_height_m=7620.0)
+                         ALL, DT_S, reference_height_m=7620.0)
     assert f.peak_bank_rad == pytest.approx(0.6, rel=1e-6) and f.t_peak_bank_s == pytest.approx(2.5, abs=DT_S)
     assert f.peak_roll_rate_rad_s == pytest.approx(0.6 * 2 * math.pi / 10.0, rel=1e-3)
     assert f.altitude_loss_m == pytest.approx(3.0, rel=1e-9) and f.t_altitude_loss_s == pytest.approx(6.0)
@@ -81,16 +85,16 @@ def test_bank_roll_rate_altitude_rcr_and_encounter_time_known_answers() -> None:
     assert f.time_in_encounter_s == pytest.approx(240 * DT_S)
     assert (f.encounter_start_s, f.encounter_end_s) == (pytest.approx(2.0), pytest.approx(4.0 - DT_S))
     assert f.samples == n and f.start_s == 0.0 and f.end_s == pytest.approx(t[-1])
-    flags = exceedances(f, SeverityThresholds(roll_rate_rad_s=0.3))
+    flags = exceedances(f, SeverityThresholds(roll_rate_rad_s=0.3, settle_s=0.0))
     assert flags == {"bank": False, "rcr": True, "delta_n_z": False, "roll_rate": True, "altitude_loss": None}
     # always above the path: no loss, and no time for it
     g = severity_figures(t, phi, np.zeros(n), np.zeros(n), p, v, h + 10.0, p_eff, np.full(n, 149.19), AUTHORITY,
-                         SeverityThresholds(), DT_S, reference_height_m=7620.0)
+                         ALL, DT_S, reference_height_m=7620.0)
     assert g.altitude_loss_m == 0.0 and math.isnan(g.t_altitude_loss_s)
     # no reference: undefined, and so is its flag
     u = severity_figures(t, phi, np.zeros(n), np.zeros(n), p, v, h, p_eff, np.full(n, 149.19), AUTHORITY,
-                         SeverityThresholds(altitude_loss_m=1.0), DT_S)
-    assert math.isnan(u.altitude_loss_m) and exceedances(u, SeverityThresholds(altitude_loss_m=1.0))["altitude_loss"] is None
+                         SeverityThresholds(altitude_loss_m=1.0, settle_s=0.0), DT_S)
+    assert math.isnan(u.altitude_loss_m) and exceedances(u, SeverityThresholds(altitude_loss_m=1.0, settle_s=0.0))["altitude_loss"] is None
 
 
 def test_bank_wraps_at_pi() -> None:
@@ -98,18 +102,36 @@ def test_bank_wraps_at_pi() -> None:
     assert wrap_pi(-math.pi) == pytest.approx(-math.pi)
     n = 3
     f = severity_figures(np.arange(n) * DT_S, np.array([0.1, 3.2, -3.0]), np.zeros(n), np.zeros(n), np.zeros(n),
-                         np.zeros((n, 3)), np.zeros(n), np.zeros(n), np.ones(n), AUTHORITY, SeverityThresholds(), DT_S)
+                         np.zeros((n, 3)), np.zeros(n), np.zeros(n), np.ones(n), AUTHORITY, ALL, DT_S)
     assert f.peak_bank_rad == pytest.approx(2 * math.pi - 3.2)
 
 
 def test_pair_figures() -> None:
     t = np.arange(10) * DT_S
     d = np.array([np.nan, np.nan, 30.0, 12.0, 8.0, 5.0, 5.0, 9.0, 20.0, np.nan])
-    pf = pair_figures(t, d, 9.144, SeverityThresholds(), DT_S)
+    pf = pair_figures(t, d, 9.144, ALL, DT_S)
     assert pf.min_distance_m == 5.0 and pf.t_min_distance_s == pytest.approx(5 * DT_S)
     assert pf.time_within_s == pytest.approx(4 * DT_S)          # 8, 5, 5, 9 are within one span
-    never = pair_figures(t, np.full(10, np.nan), 9.144, SeverityThresholds(), DT_S)
+    never = pair_figures(t, np.full(10, np.nan), 9.144, ALL, DT_S)
     assert math.isnan(never.min_distance_m) and never.time_within_s == 0.0
+
+
+def test_the_first_second_is_not_counted() -> None:
+    """settle_s: a start-up jolt in the first second is left out, the samples after it are all in."""
+    n = 360
+    t = np.arange(n) * DT_S
+    phi = np.where(t < 0.5, 0.3, 0.01)
+    v = np.tile([150.0, 0.0, 0.0], (n, 1))
+    v[5:] += [0.0, 0.0, 2.0]                 # a 2 m/s step in v_down at 5 steps: 24 g for one sample
+    d = np.where(t < 0.5, 1.0, 20.0)
+    args = (t, phi, np.zeros(n), np.zeros(n), np.zeros(n), v, np.zeros(n), np.zeros(n), np.full(n, 150.0), AUTHORITY)
+    f = severity_figures(*args, SeverityThresholds(), DT_S)
+    assert f.peak_bank_rad == pytest.approx(0.01) and f.peak_delta_n_z == 0.0
+    assert f.samples == n - 120 and f.start_s == pytest.approx(1.0) and f.end_s == pytest.approx(t[-1])
+    assert pair_figures(t, d, 9.0, SeverityThresholds(), DT_S).min_distance_m == 20.0
+    f0 = severity_figures(*args, ALL, DT_S)
+    assert f0.peak_bank_rad == pytest.approx(0.3) and f0.peak_delta_n_z == pytest.approx(2.0 / DT_S / G0_MPS2 * math.cos(0.3))
+    assert f0.samples == n
 
 
 def _synthetic(n: int, seed: int):

@@ -10,6 +10,7 @@ from typing import Any
 from jsbsim_wake.metrics.solo import format_table
 from jsbsim_wake.record.metrics import NOT_AVAILABLE, phase_tables, run_metrics
 from jsbsim_wake.record.reader import Run, load_run
+from jsbsim_wake.record import severity as sev
 from jsbsim_wake.sim.summary import user_code_lines
 
 
@@ -24,9 +25,18 @@ def _clean(value: Any) -> Any:
     return value
 
 
+def _encounters(run: Run) -> list:
+    """The run's encounters recomputed from its states, when it recorded its followers' roll authority."""
+    authorities = sev.recorded_authorities(run)
+    if not authorities or not run.rows:
+        return []
+    return sev.recompute_severity(run, authorities=authorities, thresholds=sev.recorded_thresholds(run),
+                                  followers=[n for n in run.names if n in authorities])
+
+
 def summary(run: Run) -> dict[str, Any]:
-    """The ``--json`` document."""
-    return _clean({
+    """The ``--json`` document (``severity`` only for runs that recorded their followers' roll authority)."""
+    doc = {
         "scenario": run.scenario_name,
         "duration_s": run.duration_s,
         "complete": run.complete,
@@ -34,7 +44,11 @@ def summary(run: Run) -> dict[str, Any]:
         "topics": run.counts,
         "metrics": run_metrics(run),
         "user_code": run.user_code,
-    })
+    }
+    encounters = _encounters(run)
+    if encounters:
+        doc["severity"] = sev.summary_rows(encounters)
+    return _clean(doc)
 
 
 def _fmt(value: float | None, unit: str, digits: int = 2) -> str:
@@ -78,6 +92,10 @@ def _text(run: Run, doc: dict[str, Any]) -> str:
             + (f", fuel {e['solo']['fuel_flow_kg_s']:.4g} kg/s" if "fuel_flow_kg_s" in e["solo"] else "")
             for name, e in solo.items()) + "):")
         lines += ["    " + line for line in format_table(phase_tables(run))]
+    encounters = _encounters(run) if "severity" in doc else []
+    if encounters:
+        lines.append("  severity (recomputed from the recorded states):")
+        lines += ["    " + line for line in sev.text_lines(encounters)]
     return "\n".join(lines)
 
 

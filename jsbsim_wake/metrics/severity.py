@@ -59,6 +59,8 @@ from jsbsim_wake.units import RAD_PER_DEG
 
 #: Standard gravity, m/s^2: the unit of the load factors.
 G0_MPS2 = 9.80665
+#: Times within this of the end of the settling allowance count as after it, s (JSBSim's clock is a running sum).
+TIME_TOL_S = 1e-6
 _TWO_PI = 2.0 * math.pi
 
 
@@ -87,6 +89,10 @@ class SeverityThresholds:
     encounter_distance_spans: 1.0, a pair is close while the follower's c.m. is
         within this many follower spans of the generator's nearest filament
         (the project's criterion).
+    settle_s: 1.0 s, samples less than this after the first one are not counted: the
+        start after the trim, where the autopilot takes over (measured on the
+        refuelling receiver: a 0.03 g load-factor transient in the first 0.1 s);
+        0 counts every sample.
     """
 
     bank_rad: float = 45.0 * RAD_PER_DEG
@@ -96,33 +102,38 @@ class SeverityThresholds:
     altitude_loss_m: float | None = None
     encounter_rcr: float = 0.05
     encounter_distance_spans: float = 1.0
+    settle_s: float = 1.0
 
     def __post_init__(self) -> None:
         for f in fields(self):
             x = getattr(self, f.name)
             if x is None and f.name in ("roll_rate_rad_s", "altitude_loss_m"):
                 continue
-            if isinstance(x, bool) or not isinstance(x, (int, float)) or not math.isfinite(x) or not x > 0.0:
-                raise InputError(f"severity.{f.name}: must be a number > 0, got {x!r}")
+            if isinstance(x, bool) or not isinstance(x, (int, float)) or not math.isfinite(x):
+                raise InputError(f"severity.{f.name}: must be a finite number, got {x!r}")
+            if not (x >= 0.0 if f.name == "settle_s" else x > 0.0):
+                raise InputError(f"severity.{f.name}: must be {'>= 0' if f.name == 'settle_s' else '> 0'}, got {x!r}")
         if self.bank_rad > math.pi:
             raise InputError(f"severity.bank_rad: must be <= pi, got {self.bank_rad!r}")
 
     #: TOML keys (degrees where the dataclass holds radians) -> (field, factor to SI)
     _KEYS = {"bank_deg": ("bank_rad", RAD_PER_DEG), "rcr": ("rcr", 1.0), "delta_n_z_g": ("delta_n_z_g", 1.0),
              "roll_rate_deg_s": ("roll_rate_rad_s", RAD_PER_DEG), "altitude_loss_m": ("altitude_loss_m", 1.0),
-             "encounter_rcr": ("encounter_rcr", 1.0), "encounter_distance_spans": ("encounter_distance_spans", 1.0)}
+             "encounter_rcr": ("encounter_rcr", 1.0), "encounter_distance_spans": ("encounter_distance_spans", 1.0),
+             "settle_s": ("settle_s", 1.0)}
 
     @classmethod
     def from_dict(cls, doc: Mapping[str, Any], path: str = "severity") -> SeverityThresholds:
         """From a TOML/JSON table: keys ``bank_deg``, ``rcr``, ``delta_n_z_g``, ``roll_rate_deg_s``,
-        ``altitude_loss_m``, ``encounter_rcr``, ``encounter_distance_spans`` (all optional, > 0);
-        unknown keys are an InputError naming them."""
+        ``altitude_loss_m``, ``encounter_rcr``, ``encounter_distance_spans`` (all optional, > 0) and
+        ``settle_s`` (>= 0); unknown keys are an InputError naming them."""
         doc = val.mapping(doc, path)
         val.check_keys(doc, path, tuple(cls._KEYS))
         values = {}
         for key, (name, factor) in cls._KEYS.items():
             if key in doc:
-                values[name] = val.number(doc[key], val.join(path, key), exclusive_minimum=0.0) * factor
+                bound = {"minimum": 0.0} if key == "settle_s" else {"exclusive_minimum": 0.0}
+                values[name] = val.number(doc[key], val.join(path, key), **bound) * factor
         return cls(**values)
 
     @classmethod
@@ -271,61 +282,74 @@ def severity_figures(t_s: Any, phi_rad: Any, theta_rad: Any, psi_rad: Any, p_rad
     p and p_eff (the wake's effective roll rate) rad/s; v ground velocity NED, m/s;
     heights m (WGS-84); airspeed the true airspeed, m/s.  ``reference_height_m`` None:
     the altitude loss is NaN.  ``n_z_ref`` None: unaccelerated flight at the same
-    attitude.  ``sample_dt_s``: the interval between samples, s.
+    attitude.  ``sample_dt_s``: the interval between samples, s.  Samples before
+    ``thresholds.settle_s`` after the first are not counted (they still feed the
+    load factor's difference).
     """
-    t = np.asarray(t_s, dtype=float)
-    phi = np.asarray(phi_rad, dtype=float)
-    lead = np.broadcast_shapes(t.shape, phi.shape, np.shape(p_rad_s), np.shape(height_m), np.shape(p_eff_rad_s),
-                               np.shape(airspeed_mps), np.shape(theta_rad), np.shape(psi_rad),
-                               np.shape(v_ned_mps)[:-1])
-    t = np.broadcast_to(t, lead)
+    lead = np.broadcast_shapes(np.shape(t_s), np.shape(phi_rad), np.shape(p_rad_s), np.shape(height_m),
+                               np.shape(p_eff_rad_s), np.shape(airspeed_mps), np.shape(theta_rad),
+                               np.shape(psi_rad), np.shape(v_ned_mps)[:-1])
+    t = np.broadcast_to(np.asarray(t_s, dtype=float), lead)
     n = lead[-1] if lead else 0
-    bank, t_bank = _first_peak(np.abs(wrap_pi(phi - np.asarray(phi_ref_rad, dtype=float))), t)
-    roll, t_roll = _first_peak(np.abs(np.asarray(p_rad_s, dtype=float)), t)
+    counted = np.isfinite(t) & (t - t[..., :1] >= thresholds.settle_s - TIME_TOL_S)
+
+    def only(x: Any) -> np.ndarray:
+        return np.where(counted, np.broadcast_to(np.asarray(x, dtype=float), lead), np.nan)
+
+    phi = np.asarray(phi_rad, dtype=float)
+    bank, t_bank = _first_peak(only(np.abs(wrap_pi(phi - np.asarray(phi_ref_rad, dtype=float)))), t)
+    roll, t_roll = _first_peak(only(np.abs(np.asarray(p_rad_s, dtype=float))), t)
     if reference_height_m is None:
         loss = t_loss = np.full(lead[:-1], np.nan)
     else:
         deficit = np.asarray(reference_height_m, dtype=float) - np.asarray(height_m, dtype=float)
-        peak, t_peak = _first_peak(np.broadcast_to(deficit, lead), t)
+        peak, t_peak = _first_peak(only(deficit), t)
         loss = np.where(peak > 0.0, peak, np.where(np.isnan(peak), np.nan, 0.0))
         t_loss = np.where(peak > 0.0, t_peak, np.nan)
     n_z, delta = _load_factor_parts(t, np.broadcast_to(v_ned_mps, (*lead, 3)), np.broadcast_to(phi_rad, lead),
                                     np.broadcast_to(theta_rad, lead), np.broadcast_to(psi_rad, lead))
     if n_z_ref is not None:
         delta = n_z - np.asarray(n_z_ref, dtype=float)
-    dnz, t_dnz = _first_peak(np.abs(delta), t)
+    dnz, t_dnz = _first_peak(only(np.abs(delta)), t)
     a = authority
-    rcr = np.broadcast_to(roll_control_ratio(p_eff_rad_s, airspeed_mps, a.l_p_nm_s_rad, a.l_max_right_nm,
-                                             a.l_max_left_nm, a.airspeed_mps), lead)
+    rcr = only(roll_control_ratio(p_eff_rad_s, airspeed_mps, a.l_p_nm_s_rad, a.l_max_right_nm, a.l_max_left_nm,
+                                  a.airspeed_mps))
     moment = np.broadcast_to(vortex_rolling_moment_nm(p_eff_rad_s, airspeed_mps, a.l_p_nm_s_rad, a.airspeed_mps),
                              lead)
     peak_rcr, t_rcr = _first_peak(rcr, t)
     k = np.argmax(np.where(np.isfinite(rcr), rcr, -np.inf), axis=-1)
     moment_at = np.where(np.isnan(peak_rcr), np.nan, np.take_along_axis(moment, k[..., None], axis=-1)[..., 0])
     inside = rcr >= thresholds.encounter_rcr
-    count = inside.sum(axis=-1)
-    first = np.argmax(inside, axis=-1)
-    last = n - 1 - np.argmax(inside[..., ::-1], axis=-1)
-    any_inside = count > 0
-    start = np.where(any_inside, np.take_along_axis(t, first[..., None], axis=-1)[..., 0], np.nan)
-    end = np.where(any_inside, np.take_along_axis(t, last[..., None], axis=-1)[..., 0], np.nan)
-    finite_t = np.where(np.isfinite(t), t, np.nan)
-    samples = np.isfinite(t).sum(axis=-1)
+    start, end = _first_last(inside, t, n)
+    first_counted, last_counted = _first_last(counted, t, n)
     return SeverityFigures(
-        samples=samples, start_s=np.nanmin(finite_t, axis=-1) if n else np.nan,
-        end_s=np.nanmax(finite_t, axis=-1) if n else np.nan,
+        samples=counted.sum(axis=-1), start_s=first_counted, end_s=last_counted,
         peak_bank_rad=bank, t_peak_bank_s=t_bank, peak_roll_rate_rad_s=roll, t_peak_roll_rate_s=t_roll,
         altitude_loss_m=loss, t_altitude_loss_s=t_loss, peak_delta_n_z=dnz, t_peak_delta_n_z_s=t_dnz,
         peak_rcr=peak_rcr, t_peak_rcr_s=t_rcr, vortex_moment_at_peak_rcr_nm=moment_at,
-        time_in_encounter_s=count * sample_dt_s, encounter_start_s=start, encounter_end_s=end)
+        time_in_encounter_s=inside.sum(axis=-1) * sample_dt_s, encounter_start_s=start, encounter_end_s=end)
+
+
+def _first_last(mask: np.ndarray, t: np.ndarray, n: int) -> tuple[np.ndarray, np.ndarray]:
+    """t at the first and the last True of ``mask`` along the last axis (NaN where none is)."""
+    if n == 0:
+        return np.full(mask.shape[:-1], np.nan), np.full(mask.shape[:-1], np.nan)
+    first = np.argmax(mask, axis=-1)
+    last = n - 1 - np.argmax(mask[..., ::-1], axis=-1)
+    some = mask.any(axis=-1)
+    pick = lambda k: np.take_along_axis(t, k[..., None], axis=-1)[..., 0]  # noqa: E731
+    return np.where(some, pick(first), np.nan), np.where(some, pick(last), np.nan)
 
 
 def pair_figures(t_s: Any, distance_m: Any, follower_span_m: float, thresholds: SeverityThresholds,
                  sample_dt_s: float) -> PairFigures:
     """Distance figures of a pair: t_s and distance_m (the follower's c.m. to the generator's nearest
-    filament, NaN when the generator is not ahead) (..., n), broadcast; spans and thresholds scalar."""
+    filament, NaN when the generator is not ahead) (..., n), broadcast; spans and thresholds scalar.
+    Samples before ``thresholds.settle_s`` after the first are not counted."""
     d = np.asarray(distance_m, dtype=float)
-    t = np.broadcast_to(np.asarray(t_s, dtype=float), d.shape)
+    shape = np.broadcast_shapes(d.shape, np.shape(t_s))
+    t = np.broadcast_to(np.asarray(t_s, dtype=float), shape)
+    d = np.where(t - t[..., :1] >= thresholds.settle_s - TIME_TOL_S, np.broadcast_to(d, shape), np.nan)
     closest, when = _first_peak(-d, t)
     within = (d <= thresholds.encounter_distance_spans * follower_span_m).sum(axis=-1)
     return PairFigures(min_distance_m=-closest, t_min_distance_s=when, time_within_s=within * sample_dt_s)
@@ -392,25 +416,27 @@ class SV(IntEnum):
     """Columns of the accumulator's per-follower state (:class:`SeverityAccumulator`)."""
 
     SAMPLES = 0
-    START_S = 1
-    LAST_T_S = 2
-    LAST_VN_MPS = 3
-    LAST_VE_MPS = 4
-    LAST_VD_MPS = 5
-    PEAK_BANK_RAD = 6
-    T_PEAK_BANK_S = 7
-    PEAK_ROLL_RATE_RAD_S = 8
-    T_PEAK_ROLL_RATE_S = 9
-    PEAK_DEFICIT_M = 10
-    T_PEAK_DEFICIT_S = 11
-    PEAK_DELTA_N_Z = 12
-    T_PEAK_DELTA_N_Z_S = 13
-    PEAK_RCR = 14
-    T_PEAK_RCR_S = 15
-    MOMENT_AT_PEAK_RCR_NM = 16
-    ENCOUNTER_SAMPLES = 17
-    ENCOUNTER_START_S = 18
-    ENCOUNTER_END_S = 19
+    FIRST_T_S = 1
+    START_S = 2
+    END_S = 3
+    LAST_T_S = 4
+    LAST_VN_MPS = 5
+    LAST_VE_MPS = 6
+    LAST_VD_MPS = 7
+    PEAK_BANK_RAD = 8
+    T_PEAK_BANK_S = 9
+    PEAK_ROLL_RATE_RAD_S = 10
+    T_PEAK_ROLL_RATE_S = 11
+    PEAK_DEFICIT_M = 12
+    T_PEAK_DEFICIT_S = 13
+    PEAK_DELTA_N_Z = 14
+    T_PEAK_DELTA_N_Z_S = 15
+    PEAK_RCR = 16
+    T_PEAK_RCR_S = 17
+    MOMENT_AT_PEAK_RCR_NM = 18
+    ENCOUNTER_SAMPLES = 19
+    ENCOUNTER_START_S = 20
+    ENCOUNTER_END_S = 21
 
 
 class SP(IntEnum):
@@ -422,6 +448,7 @@ class SP(IntEnum):
     L_MAX_LEFT_NM = 3
     ENCOUNTER_RCR = 4
     WITHIN_DISTANCE_M = 5
+    SETTLE_S = 6
 
 
 class PV(IntEnum):
@@ -465,12 +492,42 @@ def severity_step(state, pair_state, rows, pairs, followers, generators, params,
     for f in range(followers.shape[0]):
         i = followers[f]
         s = state[f]
+        prm = params[f]
         t = rows[i, AC.T_S]
         if not math.isfinite(t):
+            continue
+        if not math.isfinite(s[SV.FIRST_T_S]):
+            s[SV.FIRST_T_S] = t
+        counted = t - s[SV.FIRST_T_S] >= prm[SP.SETTLE_S] - TIME_TOL_S
+        # load factor: backward difference of the ground velocity, attitude of this sample
+        vn, ve, vd = rows[i, AC.VN_MPS], rows[i, AC.VE_MPS], rows[i, AC.VD_MPS]
+        delta = math.nan
+        if math.isfinite(s[SV.LAST_T_S]):
+            dt = t - s[SV.LAST_T_S]
+            an, ae, ad = (vn - s[SV.LAST_VN_MPS]) / dt, (ve - s[SV.LAST_VE_MPS]) / dt, (vd - s[SV.LAST_VD_MPS]) / dt
+            phi, theta, psi = rows[i, AC.PHI_RAD], rows[i, AC.THETA_RAD], rows[i, AC.PSI_RAD]
+            sf, cf = math.sin(phi), math.cos(phi)
+            st, ct = math.sin(theta), math.cos(theta)
+            sp, cp = math.sin(psi), math.cos(psi)
+            z_n, z_e, z_d = cf * st * cp + sf * sp, cf * st * sp - sf * cp, cf * ct
+            a_bz = z_n * an + z_e * ae + z_d * ad
+            delta = -a_bz / G0_MPS2
+            if math.isfinite(n_z_ref[f]):
+                delta = (delta + z_d) - n_z_ref[f]
+            delta = abs(delta)
+        s[SV.LAST_T_S] = t
+        s[SV.LAST_VN_MPS] = vn
+        s[SV.LAST_VE_MPS] = ve
+        s[SV.LAST_VD_MPS] = vd
+        if not counted:
             continue
         s[SV.SAMPLES] += 1.0
         if not math.isfinite(s[SV.START_S]):
             s[SV.START_S] = t
+        s[SV.END_S] = t
+        if delta > s[SV.PEAK_DELTA_N_Z]:
+            s[SV.PEAK_DELTA_N_Z] = delta
+            s[SV.T_PEAK_DELTA_N_Z_S] = t
         # bank and roll rate
         dphi = rows[i, AC.PHI_RAD] - phi_ref_rad[f]
         bank = abs(dphi - two_pi * math.floor((dphi + math.pi) / two_pi))
@@ -492,30 +549,7 @@ def severity_step(state, pair_state, rows, pairs, followers, generators, params,
         if deficit > s[SV.PEAK_DEFICIT_M]:
             s[SV.PEAK_DEFICIT_M] = deficit
             s[SV.T_PEAK_DEFICIT_S] = t
-        # load factor: backward difference of the ground velocity, attitude of this sample
-        vn, ve, vd = rows[i, AC.VN_MPS], rows[i, AC.VE_MPS], rows[i, AC.VD_MPS]
-        if math.isfinite(s[SV.LAST_T_S]):
-            dt = t - s[SV.LAST_T_S]
-            an, ae, ad = (vn - s[SV.LAST_VN_MPS]) / dt, (ve - s[SV.LAST_VE_MPS]) / dt, (vd - s[SV.LAST_VD_MPS]) / dt
-            phi, theta, psi = rows[i, AC.PHI_RAD], rows[i, AC.THETA_RAD], rows[i, AC.PSI_RAD]
-            sf, cf = math.sin(phi), math.cos(phi)
-            st, ct = math.sin(theta), math.cos(theta)
-            sp, cp = math.sin(psi), math.cos(psi)
-            z_n, z_e, z_d = cf * st * cp + sf * sp, cf * st * sp - sf * cp, cf * ct
-            a_bz = z_n * an + z_e * ae + z_d * ad
-            delta = -a_bz / G0_MPS2
-            if math.isfinite(n_z_ref[f]):
-                delta = (delta + z_d) - n_z_ref[f]
-            delta = abs(delta)
-            if delta > s[SV.PEAK_DELTA_N_Z]:
-                s[SV.PEAK_DELTA_N_Z] = delta
-                s[SV.T_PEAK_DELTA_N_Z_S] = t
-        s[SV.LAST_T_S] = t
-        s[SV.LAST_VN_MPS] = vn
-        s[SV.LAST_VE_MPS] = ve
-        s[SV.LAST_VD_MPS] = vd
         # roll control ratio
-        prm = params[f]
         ratio = rows[i, AC.VTAS_MPS] / prm[SP.AIRSPEED_REF_MPS]
         moment = -prm[SP.L_P_NM_S_RAD] * ratio * rows[i, AC.P_EFF_RAD_S]
         if moment > 0.0:
@@ -592,6 +626,7 @@ class SeverityAccumulator:
             p[SP.L_MAX_RIGHT_NM], p[SP.L_MAX_LEFT_NM] = a.l_max_right_nm, a.l_max_left_nm
             p[SP.ENCOUNTER_RCR] = thresholds.encounter_rcr
             p[SP.WITHIN_DISTANCE_M] = thresholds.encounter_distance_spans * spans_m[f]
+            p[SP.SETTLE_S] = thresholds.settle_s
         self._state = _initial_state(len(self.followers))
         self._pairs = _initial_pairs(len(self.followers), len(self.names))
         self._no_height = np.full(len(self.followers), np.nan)
@@ -628,7 +663,7 @@ class SeverityAccumulator:
             rcr, t_rcr = peak(SV.PEAK_RCR, SV.T_PEAK_RCR_S)
             samples = int(s[SV.SAMPLES])
             out[f] = SeverityFigures(
-                samples=samples, start_s=float(s[SV.START_S]), end_s=float(s[SV.LAST_T_S]),
+                samples=samples, start_s=float(s[SV.START_S]), end_s=float(s[SV.END_S]),
                 peak_bank_rad=bank, t_peak_bank_s=t_bank, peak_roll_rate_rad_s=roll, t_peak_roll_rate_s=t_roll,
                 altitude_loss_m=(deficit if deficit > 0.0 else (0.0 if math.isfinite(deficit) else math.nan)),
                 t_altitude_loss_s=(t_deficit if deficit > 0.0 else math.nan),

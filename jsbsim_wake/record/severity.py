@@ -47,6 +47,8 @@ TOPIC_KIND = "severity"
 MESSAGE_ENCODING = "json"
 #: Run-metadata key of the followers' roll authorities (JSON object: name -> RollAuthority.as_dict()).
 ROLL_AUTHORITY_METADATA_KEY = "roll_authority"
+#: Run-metadata key of the thresholds the run used (JSON object: SeverityThresholds.as_dict()).
+SEVERITY_THRESHOLDS_METADATA_KEY = "severity_thresholds"
 
 
 def severity_topic(follower: str) -> str:
@@ -104,6 +106,25 @@ def recorded_authorities(run: Run) -> dict[str, RollAuthority]:
         raise InputError(f"{run.path}: metadata {ROLL_AUTHORITY_METADATA_KEY}: must be an object")
     return {name: RollAuthority.from_dict(values, f"{ROLL_AUTHORITY_METADATA_KEY}.{name}")
             for name, values in doc.items()}
+
+
+def recorded_thresholds(run: Run) -> SeverityThresholds:
+    """The thresholds in the run metadata (the defaults when the run recorded none)."""
+    text = run.metadata.get(SEVERITY_THRESHOLDS_METADATA_KEY)
+    if text is None:
+        return SeverityThresholds()
+    try:
+        doc = json.loads(text)
+    except json.JSONDecodeError as exc:
+        raise InputError(f"{run.path}: metadata {SEVERITY_THRESHOLDS_METADATA_KEY}: not JSON ({exc})") from None
+    return SeverityThresholds.from_dict(doc, f"{run.path}: metadata {SEVERITY_THRESHOLDS_METADATA_KEY}")
+
+
+def severity_metadata(authorities: Mapping[str, RollAuthority], thresholds: SeverityThresholds) -> dict[str, str]:
+    """The run-metadata entries (for :class:`~jsbsim_wake.record.metadata.RunMetadata` ``extra``) that let a
+    recording be re-evaluated: the roll authorities and the thresholds."""
+    return {ROLL_AUTHORITY_METADATA_KEY: json.dumps({k: a.as_dict() for k, a in authorities.items()}),
+            SEVERITY_THRESHOLDS_METADATA_KEY: json.dumps(thresholds.as_dict())}
 
 
 def sample_interval_s(run: Run) -> float:
@@ -209,6 +230,27 @@ def summary_rows(encounters: Iterable[EncounterSeverity]) -> list[dict[str, Any]
     return [_null_nan(e.as_dict()) for e in encounters]
 
 
-__all__ = ["FollowerSeries", "MESSAGE_ENCODING", "ROLL_AUTHORITY_METADATA_KEY", "SCHEMA_NAME", "TOPIC_KIND",
-           "encode_message", "message_dict", "read_severity_messages", "recompute_severity", "recorded_authorities",
-           "sample_interval_s", "schema_text", "severity_topic", "summary_rows"]
+def text_lines(encounters: Iterable[EncounterSeverity]) -> list[str]:
+    """One line per pair for a text summary (degrees and g for reading; '-' where undefined)."""
+
+    def num(x: float, fmt: str, unit: str, scale: float = 1.0) -> str:
+        return f"{x * scale:{fmt}} {unit}" if math.isfinite(x) else "-"
+
+    lines = []
+    for e in encounters:
+        f, p, flags = e.figures, e.pair, e.exceeds
+        over = [k for k, flag in flags.items() if flag]
+        lines.append(
+            f"{e.follower} behind {e.generator}: peak RCR {num(f.peak_rcr, '.3f', '')}at "
+            f"{num(f.t_peak_rcr_s, '.2f', 's')}, in the encounter {num(f.time_in_encounter_s, '.2f', 's')}, "
+            f"bank {num(f.peak_bank_rad, '.1f', 'deg', 180.0 / math.pi)}, roll rate "
+            f"{num(f.peak_roll_rate_rad_s, '.1f', 'deg/s', 180.0 / math.pi)}, load factor "
+            f"{num(f.peak_delta_n_z, '+.3f', 'g')}, altitude loss {num(f.altitude_loss_m, '.2f', 'm')}, "
+            f"closest {num(p.min_distance_m, '.1f', 'm')}; above threshold: {', '.join(over) if over else 'none'}")
+    return lines
+
+
+__all__ = ["FollowerSeries", "MESSAGE_ENCODING", "ROLL_AUTHORITY_METADATA_KEY", "SCHEMA_NAME",
+           "SEVERITY_THRESHOLDS_METADATA_KEY", "TOPIC_KIND", "encode_message", "message_dict",
+           "read_severity_messages", "recompute_severity", "recorded_authorities", "recorded_thresholds",
+           "sample_interval_s", "schema_text", "severity_metadata", "severity_topic", "summary_rows", "text_lines"]
