@@ -94,7 +94,8 @@ def test_bank_roll_rate_altitude_rcr_and_encounter_time_known_answers() -> None:
     # no reference: undefined, and so is its flag
     u = severity_figures(t, phi, np.zeros(n), np.zeros(n), p, v, h, p_eff, np.full(n, 149.19), AUTHORITY,
                          SeverityThresholds(altitude_loss_m=1.0, settle_s=0.0), DT_S)
-    assert math.isnan(u.altitude_loss_m) and exceedances(u, SeverityThresholds(altitude_loss_m=1.0, settle_s=0.0))["altitude_loss"] is None
+    assert math.isnan(u.altitude_loss_m)
+    assert exceedances(u, SeverityThresholds(altitude_loss_m=1.0, settle_s=0.0))["altitude_loss"] is None
 
 
 def test_bank_wraps_at_pi() -> None:
@@ -130,7 +131,8 @@ def test_the_first_second_is_not_counted() -> None:
     assert f.samples == n - 120 and f.start_s == pytest.approx(1.0) and f.end_s == pytest.approx(t[-1])
     assert pair_figures(t, d, 9.0, SeverityThresholds(), DT_S).min_distance_m == 20.0
     f0 = severity_figures(*args, ALL, DT_S)
-    assert f0.peak_bank_rad == pytest.approx(0.3) and f0.peak_delta_n_z == pytest.approx(2.0 / DT_S / G0_MPS2 * math.cos(0.3))
+    assert f0.peak_bank_rad == pytest.approx(0.3)
+    assert f0.peak_delta_n_z == pytest.approx(2.0 / DT_S / G0_MPS2 * math.cos(0.3))
     assert f0.samples == n
 
 
@@ -161,7 +163,8 @@ def _rows(names, series, k):
     r = rows[1]
     r[AC.T_S], r[AC.PHI_RAD], r[AC.THETA_RAD], r[AC.PSI_RAD], r[AC.P_RAD_S] = t[k], phi[k], theta[k], psi[k], p[k]
     r[AC.VN_MPS], r[AC.VE_MPS], r[AC.VD_MPS] = v[k]
-    r[AC.ALT_M], r[AC.REL_Z_M], r[AC.CMD_Z_M], r[AC.P_EFF_RAD_S], r[AC.VTAS_MPS] = h[k], rel_z[k], cmd_z[k], p_eff[k], vtas[k]
+    r[AC.ALT_M], r[AC.REL_Z_M], r[AC.CMD_Z_M] = h[k], rel_z[k], cmd_z[k]
+    r[AC.P_EFF_RAD_S], r[AC.VTAS_MPS] = p_eff[k], vtas[k]
     rows[0, AC.T_S] = t[k]
     pairs[1, 0, PAIR.FILAMENT_DIST_M] = dist[k]
     return rows, pairs
@@ -180,13 +183,13 @@ def test_accumulator_equals_the_batch(reference: ReferenceMode) -> None:
         rows, pairs = _rows(names, series, k)
         if reference is ReferenceMode.PATH:
             acc.update(rows, pairs, reference_height_m=h_path[k:k + 1], phi_ref_rad=np.array([0.1]),
-                       n_z_ref=n_z_ref[k:k + 1])
+                       p_ref_rad_s=p[k:k + 1] * 0.5, n_z_ref=n_z_ref[k:k + 1])
         else:
             acc.update(rows, pairs)
     live = acc.figures()["wing"]
     if reference is ReferenceMode.PATH:
         batch = severity_figures(t, phi, theta, psi, p, v, h, p_eff, vtas, AUTHORITY, thresholds, DT_S,
-                                 reference_height_m=h_path, phi_ref_rad=0.1, n_z_ref=n_z_ref)
+                                 reference_height_m=h_path, phi_ref_rad=0.1, p_ref_rad_s=p * 0.5, n_z_ref=n_z_ref)
     else:
         batch = severity_figures(t, phi, theta, psi, p, v, h, p_eff, vtas, AUTHORITY, thresholds, DT_S,
                                  reference_height_m=h + (rel_z - cmd_z))

@@ -95,7 +95,12 @@ def test_recomputation_against_an_undisturbed_run_and_without_reference(flown, t
     assert against_solo.reference is ReferenceMode.PATH and math.isnan(none.figures.altitude_loss_m)
     # the RCR depends on the wake alone; bank and load factor are now against the undisturbed join-up
     assert against_solo.figures.peak_rcr == against_command.figures.peak_rcr
-    assert against_solo.figures.peak_bank_rad <= against_command.figures.peak_bank_rad + math.radians(1.0)
+    # against the commanded path the peak bank is the join-up manoeuvre's (15-17 s); against the undisturbed
+    # join-up it is the wake's, smaller and inside the encounter
+    fs, fc = against_solo.figures, against_command.figures
+    assert fs.peak_bank_rad < 0.5 * fc.peak_bank_rad and fc.t_peak_bank_s < 20.0
+    assert fs.encounter_start_s - 2.0 < fs.t_peak_bank_s < fs.encounter_end_s + 2.0
+    assert fs.peak_roll_rate_rad_s < fc.peak_roll_rate_rad_s
     assert against_solo.figures.altitude_loss_m < 2.0
     # the undisturbed run has no wake: no generator is ever coupled to the receiver, so no pair
     assert recompute_severity(solo, authorities={"receiver": authority}) == []

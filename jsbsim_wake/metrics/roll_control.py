@@ -2,7 +2,7 @@
 
 Signs (README, Conventions): body axes x forward, y right wing, z down; a
 positive rolling moment L rolls the right wing down.  The wake's effective roll
-rate p_eff is a rate of the *air* (NOTES 2, Eqs. 44-48): the follower's
+rate p_eff is a rate of the *air* (README, Conventions; Eqs. 44-48): the follower's
 aerodynamics sees p_aero - p_eff, as JSBSim's own turbulence rates enter
 (Sec. VII, Eq. 70's moment build-up with p_rel = p - p_eff).  To first order
 in the rates the aerodynamic rolling moment is therefore

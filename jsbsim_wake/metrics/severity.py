@@ -14,7 +14,7 @@ Definitions, over the samples k = 0 .. n-1 of a series at times t_k
 (NaN samples never count; a peak's time is that of its first sample):
 
 * **peak bank**, rad: max |wrap(phi_k - phi_ref,k)|, wrap to [-pi, pi).
-* **peak roll rate**, rad/s: max |p_k| (body roll rate).
+* **peak roll rate**, rad/s: max |p_k - p_ref,k| (body roll rate; p_ref 0 unless a reference is given).
 * **altitude loss**, m: max(0, max(h_ref,k - h_k)) against the undisturbed
   path h_ref (:class:`ReferenceMode`); its time is NaN when it is 0.
 * **peak incremental load factor**: max |n_z,k - n_z,ref,k|.  n_z is the
@@ -273,12 +273,12 @@ def _first_peak(x: np.ndarray, t: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
 def severity_figures(t_s: Any, phi_rad: Any, theta_rad: Any, psi_rad: Any, p_rad_s: Any, v_ned_mps: Any,
                      height_m: Any, p_eff_rad_s: Any, airspeed_mps: Any, authority: RollAuthority,
                      thresholds: SeverityThresholds, sample_dt_s: float, *, reference_height_m: Any = None,
-                     phi_ref_rad: Any = 0.0, n_z_ref: Any = None) -> SeverityFigures:
+                     phi_ref_rad: Any = 0.0, p_ref_rad_s: Any = 0.0, n_z_ref: Any = None) -> SeverityFigures:
     """The figures of the module docstring over a time series (last axis = time, n samples).
 
     Shapes: every series (..., n) and ``v_ned_mps`` (..., n, 3), broadcast over the
-    leading axes (a batch of encounters); ``reference_height_m``, ``phi_ref_rad`` and
-    ``n_z_ref`` broadcast against the series (scalars allowed).  t_s s; angles rad;
+    leading axes (a batch of encounters); ``reference_height_m``, ``phi_ref_rad``,
+    ``p_ref_rad_s`` and ``n_z_ref`` broadcast against the series (scalars allowed).  t_s s; angles rad;
     p and p_eff (the wake's effective roll rate) rad/s; v ground velocity NED, m/s;
     heights m (WGS-84); airspeed the true airspeed, m/s.  ``reference_height_m`` None:
     the altitude loss is NaN.  ``n_z_ref`` None: unaccelerated flight at the same
@@ -298,7 +298,8 @@ def severity_figures(t_s: Any, phi_rad: Any, theta_rad: Any, psi_rad: Any, p_rad
 
     phi = np.asarray(phi_rad, dtype=float)
     bank, t_bank = _first_peak(only(np.abs(wrap_pi(phi - np.asarray(phi_ref_rad, dtype=float)))), t)
-    roll, t_roll = _first_peak(only(np.abs(np.asarray(p_rad_s, dtype=float))), t)
+    roll_error = np.asarray(p_rad_s, dtype=float) - np.asarray(p_ref_rad_s, dtype=float)
+    roll, t_roll = _first_peak(only(np.abs(roll_error)), t)
     if reference_height_m is None:
         loss = t_loss = np.full(lead[:-1], np.nan)
     else:
@@ -480,13 +481,13 @@ def _initial_pairs(n: int, m: int) -> np.ndarray:
 
 @njit(cache=True)
 def severity_step(state, pair_state, rows, pairs, followers, generators, params, reference_mode,
-                  reference_height_m, phi_ref_rad, n_z_ref):
+                  reference_height_m, phi_ref_rad, p_ref_rad_s, n_z_ref):
     """One step of every follower's figures (see :class:`SeverityAccumulator`), in place.
 
     state (n_f, N_SV), pair_state (n_f, n_g, N_PV), params (n_f, N_SP); rows (n_aircraft, len(AC))
     and pairs (n_aircraft, n_aircraft, len(PAIR)) the engine's telemetry; followers (n_f,) and
     generators (n_g,) aircraft indices; reference_mode a :data:`REFERENCE_CODE`;
-    reference_height_m, phi_ref_rad, n_z_ref (n_f,) (n_z_ref NaN: unaccelerated flight).
+    reference_height_m, phi_ref_rad, p_ref_rad_s, n_z_ref (n_f,) (n_z_ref NaN: unaccelerated flight).
     """
     two_pi = 2.0 * math.pi
     for f in range(followers.shape[0]):
@@ -534,7 +535,7 @@ def severity_step(state, pair_state, rows, pairs, followers, generators, params,
         if bank > s[SV.PEAK_BANK_RAD]:
             s[SV.PEAK_BANK_RAD] = bank
             s[SV.T_PEAK_BANK_S] = t
-        roll = abs(rows[i, AC.P_RAD_S])
+        roll = abs(rows[i, AC.P_RAD_S] - p_ref_rad_s[f])
         if roll > s[SV.PEAK_ROLL_RATE_RAD_S]:
             s[SV.PEAK_ROLL_RATE_RAD_S] = roll
             s[SV.T_PEAK_ROLL_RATE_S] = t
@@ -630,20 +631,23 @@ class SeverityAccumulator:
         self._state = _initial_state(len(self.followers))
         self._pairs = _initial_pairs(len(self.followers), len(self.names))
         self._no_height = np.full(len(self.followers), np.nan)
-        self._phi_ref = np.zeros(len(self.followers))
+        self._zeros = np.zeros(len(self.followers))
         self._n_z_ref = np.full(len(self.followers), np.nan)
         self._code = REFERENCE_CODE[self.reference]
 
     def update(self, rows: np.ndarray, pairs: np.ndarray, reference_height_m: np.ndarray | None = None,
-               phi_ref_rad: np.ndarray | None = None, n_z_ref: np.ndarray | None = None) -> None:
+               phi_ref_rad: np.ndarray | None = None, p_ref_rad_s: np.ndarray | None = None,
+               n_z_ref: np.ndarray | None = None) -> None:
         """Add one step: rows (n_aircraft, len(AC)), pairs (n_aircraft, n_aircraft, len(PAIR));
         optional per-follower (n_followers,) reference height (m, ``PATH`` mode), reference bank
-        (rad, default 0) and reference load factor (NaN or None: unaccelerated flight)."""
+        (rad) and roll rate (rad/s), both 0 by default, and reference load factor (NaN or None:
+        unaccelerated flight)."""
         if self._code == 1 and reference_height_m is None:
             raise InputError("severity: the PATH reference needs reference_height_m at every update")
         severity_step(self._state, self._pairs, rows, pairs, self._follower_index, self._generator_index,
                       self._params, self._code, self._no_height if reference_height_m is None else reference_height_m,
-                      self._phi_ref if phi_ref_rad is None else phi_ref_rad,
+                      self._zeros if phi_ref_rad is None else phi_ref_rad,
+                      self._zeros if p_ref_rad_s is None else p_ref_rad_s,
                       self._n_z_ref if n_z_ref is None else n_z_ref)
 
     def figures(self) -> dict[str, SeverityFigures]:

@@ -175,7 +175,7 @@ def recompute_severity(run: Run, *, authorities: Mapping[str, RollAuthority] | N
     authorities: follower -> roll authority (None: the run metadata's).  followers: default
     every trailer.  reference: ``COMMAND`` (the autopilot's commanded path), ``NONE``, or
     another recording of the same scenario flown undisturbed (``run --no-wake``): its
-    heights and load factors, at the same recorded times, are the reference.
+    heights, bank, roll rate and load factor, at the same recorded times, are the reference.
     Returns one :class:`EncounterSeverity` per (follower, generator ever ahead of it).
     """
     authorities = recorded_authorities(run) if authorities is None else dict(authorities)
@@ -216,7 +216,7 @@ def _reference(run: Run, s: FollowerSeries, reference: ReferenceMode | Run) -> t
         k = s.t_s.size
         n_z = load_factor_z(solo.t_s[:k], solo.v_ned_mps[:k], solo.phi_rad[:k], solo.theta_rad[:k], solo.psi_rad[:k])
         return ReferenceMode.PATH, {"reference_height_m": solo.height_m[:k], "n_z_ref": n_z,
-                                    "phi_ref_rad": solo.phi_rad[:k]}
+                                    "phi_ref_rad": solo.phi_rad[:k], "p_ref_rad_s": solo.p_rad_s[:k]}
     mode = ReferenceMode(reference)
     if mode is ReferenceMode.COMMAND:
         return mode, {"reference_height_m": s.command_height_m()}
