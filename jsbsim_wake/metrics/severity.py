@@ -23,8 +23,10 @@ Definitions, over the samples k = 0 .. n-1 of a series at times t_k
   reference is unaccelerated flight at the same attitude, n_z,ref =
   cos(theta) cos(phi): then Delta n_z = -(R_b_from_ned a)_z / g0 is the load
   the encounter adds (0 in steady straight flight, whatever the pitch).
-  Local NED is taken as inertial: the Coriolis and transport terms neglected
-  are below 0.003 g at 150 m/s.
+  Local NED is taken as inertial and g0 as gravity: against JSBSim's own
+  ``accelerations/Nz`` this gives a constant offset (0.005 g for the F-16 at
+  25 kft: its gravity model and the Earth's rotation), which the increment
+  cancels, and agrees about it to 2e-3 g (``tests/test_severity_run.py``).
 * **peak RCR**: max of the roll control ratio of
   :mod:`jsbsim_wake.metrics.roll_control` (Eqs. 1-3), with the signed vortex
   moment L_vortex at that sample.
