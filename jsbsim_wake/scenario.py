@@ -25,10 +25,13 @@ from typing import Any
 from jsbsim_wake import validation as v
 from jsbsim_wake.coupling_case import parse_model
 from jsbsim_wake.errors import InputError
+from jsbsim_wake.jsbsim_io.configuration import AircraftConfiguration
 from jsbsim_wake.physics.coupling import CouplingModel
 from jsbsim_wake.physics.path_wake import DecayLaw, DecayParameters, NearField, PathWakeConfig
 from jsbsim_wake.physics.turbulence.milspec import Spectrum
 from jsbsim_wake.physics.turbulence.shared import SharedTurbulenceConfig, TurbulenceFieldMode
+from jsbsim_wake.procedure import (CONFIGURATION_KEYS, PROCEDURE_KEYS, Autopilot, ProcedureConfig, Runway,
+                                   parse_configuration, parse_procedure, parse_runway)
 from jsbsim_wake.tomlfile import bundled, read_named_toml
 
 DEFAULT_DT_S = 1.0 / 120.0
@@ -119,6 +122,15 @@ class AircraftConfig:
     #: ``"package.module:factory"`` of a Python controller that flies this aircraft
     #: instead of the built-in autopilot (see :mod:`jsbsim_wake.sim.controllers`)
     controller: str | None = None
+    #: flaps, gear and mass for the trim and the run (``flaps``, ``gear``, ``mass_kg``)
+    configuration: AircraftConfiguration = AircraftConfiguration()
+    #: the formation autopilots, or a procedure flown by the path guidance (:mod:`jsbsim_wake.procedure`)
+    procedure: ProcedureConfig = ProcedureConfig()
+
+    @property
+    def guided(self) -> bool:
+        """Flown by the path guidance (``autopilot`` = approach, departure or track)."""
+        return self.procedure.autopilot.guided
 
 
 @dataclass(frozen=True)
@@ -187,6 +199,7 @@ class Scenario:
     source_path: str = ""
     wake_path: PathWakeConfig = field(default_factory=PathWakeConfig)   #: options of wake = "path"
     aircraft_dir: str | None = None     #: the user's own JSBSim aircraft folder, searched first
+    runway: Runway | None = None        #: ``[runway]``: the approach and departure procedures' runway
 
     def index(self, name: str) -> int:
         return [a.name for a in self.aircraft].index(name)
@@ -195,12 +208,13 @@ class Scenario:
 # ---------------------------------------------------------------------------- parsing
 
 _TOP = ("name", "description", "duration_s", "dt_s", "wake", "wake_path", "origin", "coupling",
-        "atmosphere", "limits", "aircraft_dir", "aircraft")
+        "atmosphere", "limits", "aircraft_dir", "runway", "aircraft")
 _WAKE_PATH = ("sample_interval_s", "history_s", "descent", "decay", "decay_a", "decay_radius_star",
               "decay_nu1_star", "decay_nu2_star", "decay_t2_star", "merge_ratio", "cull_distance_m",
               "near_field")
 _AIRCRAFT = ("name", "model", "role", "leader", "sysid", "gains", "airspeed_mps", "heading_deg",
-             "altitude_m", "unit", "start", "geometry", "script", "controller", "reference")
+             "altitude_m", "unit", "start", "geometry", "script", "controller", "reference",
+             *CONFIGURATION_KEYS, *PROCEDURE_KEYS)
 _GEOMETRY = ("span_m", "mean_chord_m", "sweep_deg", "dihedral_deg", "x_ac_m", "z_ac_m",
              "body_aft_m", "body_fwd_m", "body_half_height_m", "span_factor")
 _CONTROLLER_REF = re.compile(r"^[A-Za-z_][A-Za-z0-9_]*(\.[A-Za-z_][A-Za-z0-9_]*)*:[A-Za-z_][A-Za-z0-9_]*$")
@@ -298,7 +312,7 @@ def _check_sorted(phases, path: str) -> None:
                              f"comes after {a.name!r} at {a.at_s} s)")
 
 
-def _aircraft(obj: Any, path: str) -> AircraftConfig:
+def _aircraft(obj: Any, path: str, runway: Runway | None = None) -> AircraftConfig:
     a = v.mapping(obj, path)
     v.check_keys(a, path, _AIRCRAFT)
     name = v.string(v.get(a, "name", path), v.join(path, "name"))
@@ -322,13 +336,18 @@ def _aircraft(obj: Any, path: str) -> AircraftConfig:
             raise InputError(f"{v.join(path, 'controller')}: must be \"package.module:factory\", "
                              f"got {controller!r}")
     script = a.get("script", [])
+    configuration = parse_configuration(a, path)
+    procedure = parse_procedure(a, path, leader=role is Role.LEADER, has_runway=runway is not None)
+    if procedure.autopilot.guided:
+        return _guided_aircraft(a, path, name, model, role, sysid, gains, geometry, controller, configuration,
+                                procedure, runway)
     if role is Role.LEADER:
         for key in ("leader", "start", "unit", "reference"):
             if key in a:
                 raise InputError(f"{v.join(path, key)}: only trailers have a {key}")
         return AircraftConfig(
             name=name, model=model, role=role, sysid=sysid, gains=gains, geometry=geometry,
-            controller=controller,
+            controller=controller, configuration=configuration,
             airspeed_mps=v.number(v.get(a, "airspeed_mps", path), v.join(path, "airspeed_mps"),
                                   exclusive_minimum=0.0, maximum=400.0),
             heading_rad=math.radians(v.number(v.get(a, "heading_deg", path, 0.0), v.join(path, "heading_deg"),
@@ -341,13 +360,54 @@ def _aircraft(obj: Any, path: str) -> AircraftConfig:
             raise InputError(f"{v.join(path, key)}: a trailer takes its leader's {key}")
     return AircraftConfig(
         name=name, model=model, role=role, sysid=sysid, gains=gains, geometry=geometry,
-        controller=controller,
+        controller=controller, configuration=configuration,
         leader=v.string(v.get(a, "leader", path), v.join(path, "leader")),
         unit=v.enum(v.get(a, "unit", path, "span"), v.join(path, "unit"), OffsetUnit),
         # absent: resolved once every aircraft is known (default_reference)
         reference=v.enum(v.get(a, "reference", path, "predecessor"), v.join(path, "reference"), Reference),
         start=tuple(v.vector(v.get(a, "start", path), v.join(path, "start"), 3)),  # type: ignore[arg-type]
         trailer_script=_trailer_script(script, v.join(path, "script")))
+
+
+def _guided_aircraft(a, path: str, name: str, model: str, role: Role, sysid, gains, geometry, controller,
+                     configuration: AircraftConfiguration, procedure: ProcedureConfig,
+                     runway: Runway | None) -> AircraftConfig:
+    """An aircraft flown by the path guidance: no script, no station, its heading and height from its path."""
+    what = f"autopilot = {procedure.autopilot.value!r}"
+    for key in ("script", "start", "unit", "reference", "heading_deg", "altitude_m"):
+        if key in a:
+            why = ("its path sets its heading and height" if key in ("heading_deg", "altitude_m")
+                   else "it flies its procedure, not a script or a station")
+            raise InputError(f"{v.join(path, key)}: not a key of an aircraft with {what} ({why})")
+    leader = None
+    if role is Role.TRAILER:
+        leader = v.string(v.get(a, "leader", path), v.join(path, "leader"))
+    elif "leader" in a:
+        raise InputError(f"{v.join(path, 'leader')}: only trailers have a leader")
+    airspeed = a.get("airspeed_mps")
+    if role is Role.LEADER and airspeed is None:
+        raise InputError(f"{v.join(path, 'airspeed_mps')}: missing required field")
+    return AircraftConfig(
+        name=name, model=model, role=role, leader=leader, sysid=sysid, gains=gains, geometry=geometry,
+        controller=controller, configuration=configuration, procedure=procedure,
+        airspeed_mps=None if airspeed is None else v.number(airspeed, v.join(path, "airspeed_mps"),
+                                                            exclusive_minimum=0.0, maximum=400.0),
+        heading_rad=runway.heading_rad if runway is not None and procedure.autopilot.uses_runway else 0.0,
+        unit=OffsetUnit.METRE)
+
+
+def _check_procedures(aircraft: tuple[AircraftConfig, ...]) -> None:
+    """A procedure's trailer follows a leader that flies the same procedure (the same path)."""
+    by_name = {a.name: a for a in aircraft}
+    for i, a in enumerate(aircraft):
+        if not (a.guided and a.role is Role.TRAILER):
+            continue
+        lead = by_name[a.leader]      # type: ignore[index]
+        if a.procedure.autopilot.uses_runway and lead.procedure.autopilot is not a.procedure.autopilot \
+                and a.procedure.distance_m is None:
+            raise InputError(f"aircraft[{i}].leader: {a.name!r} is separated from {lead.name!r} on the "
+                             f"{a.procedure.autopilot.value} path, but {lead.name!r} does not fly it "
+                             f"(its autopilot is {lead.procedure.autopilot.value!r}); use distance_nm instead")
 
 
 def _atmosphere(atm: Any) -> Atmosphere:
@@ -412,7 +472,10 @@ def parse_scenario(doc: Any, *, name: str, source_text: str = "", source_path: s
     items = v.get(d, "aircraft", "")
     if not isinstance(items, list) or len(items) < 2:
         raise InputError("aircraft: at least two [[aircraft]] tables are required")
-    aircraft = tuple(_aircraft(item, f"aircraft[{i}]") for i, item in enumerate(items))
+    runway = None if "runway" not in d else parse_runway(d["runway"], math.radians(
+        v.number(v.get(o, "lat_deg", "origin"), "origin.lat_deg")), math.radians(
+        v.number(v.get(o, "lon_deg", "origin"), "origin.lon_deg")))
+    aircraft = tuple(_aircraft(item, f"aircraft[{i}]", runway) for i, item in enumerate(items))
     names = [a.name for a in aircraft]
     for i, a in enumerate(aircraft):
         if names.count(a.name) > 1:
@@ -425,7 +488,10 @@ def parse_scenario(doc: Any, *, name: str, source_text: str = "", source_path: s
     if not any(a.role is Role.LEADER for a in aircraft):
         raise InputError("aircraft: at least one aircraft must have role = \"leader\"")
     _check_chains(aircraft)
-    aircraft = tuple(a if a.role is Role.LEADER or "reference" in item
+    _check_procedures(aircraft)
+    if runway is None and any(a.guided and a.procedure.autopilot.uses_runway for a in aircraft):
+        raise InputError("runway: missing required table")      # (parse_procedure names the aircraft first)
+    aircraft = tuple(a if a.role is Role.LEADER or a.guided or "reference" in item
                      else replace(a, reference=default_reference(a, aircraft))
                      for a, item in zip(aircraft, items))
     sysids = [a.sysid for a in aircraft if a.sysid is not None]
@@ -448,7 +514,7 @@ def parse_scenario(doc: Any, *, name: str, source_text: str = "", source_path: s
         atmosphere=atmosphere, limits=limits, aircraft=aircraft,
         source_text=source_text, source_path=source_path,
         wake_path=_wake_path(d.get("wake_path", {})),
-        aircraft_dir=_aircraft_dir(d.get("aircraft_dir"), source_path))
+        aircraft_dir=_aircraft_dir(d.get("aircraft_dir"), source_path), runway=runway)
 
 
 def _aircraft_dir(value: Any, source_path: str) -> str | None:

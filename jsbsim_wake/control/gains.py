@@ -18,6 +18,13 @@ user gives.  Layout (every number SI, angles in radians)::
     [trailer.lateral]      PID: station error right (m) -> bank left (rad)
     [trailer.longitudinal] PID: station error behind (m) -> throttle
     [trailer] predecessor_weight      # optional: share of the predecessor under reference = "blend"
+    [guidance]                        # optional: the path guidance (autopilot = approach, departure, track)
+    intercept_angle_rad, throttle_per_flight_path, capture_cross_m, capture_height_m
+    [guidance.cross_track]  PID: cross-track error right (m) -> cross-track rate command left (m/s)
+    [guidance.cross_rate]   PID: cross-track rate error (m/s) -> bank (rad)
+    [guidance.height]       PID: height error below the path (m) -> climb-rate correction (m/s)
+    [guidance.climb_rate]   PID: climb-rate error (m/s) -> pitch (rad), beyond the flight-path feed-forward
+    [guidance.climb_speed]  PID: departure: airspeed excess (m/s) -> pitch up (rad)
 
 A PID table has ``kp`` (required), ``ki``, ``kd``, ``i_limit`` (bound of the
 integral's contribution, output units), ``out_min``, ``out_max``.  Unknown or
@@ -29,6 +36,7 @@ from __future__ import annotations
 import functools
 import math
 import tomllib
+import types
 import typing
 from dataclasses import MISSING, dataclass, fields, is_dataclass
 from pathlib import Path
@@ -128,6 +136,32 @@ class TrailerSection:
 
 
 @dataclass(frozen=True)
+class GuidanceGains:
+    """The path guidance (TOML ``[guidance]``; control laws in :mod:`~.guidance`)."""
+
+    cross_track: PidGains     #: cross-track error right, m -> cross-track rate command left, m/s
+    cross_rate: PidGains      #: cross-track rate error, m/s -> bank, rad
+    height: PidGains          #: height error below the path, m -> climb-rate correction, m/s
+    climb_rate: PidGains      #: climb-rate error, m/s -> pitch, rad (beyond the flight-path feed-forward)
+    climb_speed: PidGains     #: departure: airspeed excess, m/s -> pitch up, rad
+    #: largest angle between the ground track and the line while capturing it, rad
+    intercept_angle_rad: float = math.radians(30.0)
+    #: throttle per rad of commanded flight path beyond the trim's (from two trims)
+    throttle_per_flight_path: float = 0.0
+    #: the lateral (vertical) integrals run only this close to the path, m: a capture's large errors
+    #: would wind them up (measured on the B747: a 3 deg bank bias and a 15 m overshoot)
+    capture_cross_m: float = 30.0
+    capture_height_m: float = 10.0
+
+    def __post_init__(self) -> None:
+        if not 0.0 < self.intercept_angle_rad <= math.pi / 2:
+            raise InputError(f"intercept_angle_rad: must be in (0, pi/2], got {self.intercept_angle_rad}")
+        for name in ("capture_cross_m", "capture_height_m"):
+            if not getattr(self, name) > 0.0:
+                raise InputError(f"{name}: must be > 0, got {getattr(self, name)}")
+
+
+@dataclass(frozen=True)
 class GainFile:
     """The whole TOML file, as written."""
 
@@ -136,6 +170,7 @@ class GainFile:
     trailer: TrailerSection
     throttle: ThrottleLimits = ThrottleLimits()
     description: str = ""
+    guidance: GuidanceGains | None = None
 
 
 @dataclass(frozen=True)
@@ -170,6 +205,7 @@ class AircraftGains:
     description: str
     leader: LeaderGains
     trailer: TrailerGains
+    guidance: GuidanceGains | None = None   #: the path guidance's, if the file has them
 
 
 def gains_dir() -> Path:
@@ -204,7 +240,7 @@ def _build(cls: type, table: Any, where: str) -> Any:
             if f.default is MISSING and f.default_factory is MISSING:
                 raise InputError(f"{key}: missing")
             continue
-        value, kind = table[name], hints[name]
+        value, kind = table[name], _optional(hints[name])
         if is_dataclass(kind):
             values[name] = _build(kind, value, key)
         elif kind is float:
@@ -223,6 +259,15 @@ def _build(cls: type, table: Any, where: str) -> Any:
         return cls(**values)
     except InputError as exc:
         raise InputError(f"{where or 'file'}: {exc}") from None
+
+
+def _optional(kind: Any) -> Any:
+    """``X`` for ``X | None`` (a section a file may leave out), else ``kind``."""
+    if typing.get_origin(kind) in (typing.Union, types.UnionType):
+        args = [a for a in typing.get_args(kind) if a is not type(None)]
+        if len(args) == 1:
+            return args[0]
+    return kind
 
 
 def _join(where: str, key: str) -> str:
@@ -265,8 +310,9 @@ def load_gains(name_or_path: str | Path) -> AircraftGains:
         leader=LeaderGains(f.attitude, f.throttle, f.leader.speed, f.leader.altitude,
                            f.leader.heading),
         trailer=TrailerGains(f.attitude, f.throttle, f.trailer.vertical, f.trailer.lateral,
-                             f.trailer.longitudinal, f.trailer.predecessor_weight))
+                             f.trailer.longitudinal, f.trailer.predecessor_weight),
+        guidance=f.guidance)
 
 
-__all__ = ["AircraftGains", "AttitudeGains", "LeaderGains", "PidGains", "ThrottleLimits",
+__all__ = ["AircraftGains", "AttitudeGains", "GuidanceGains", "LeaderGains", "PidGains", "ThrottleLimits",
            "TrailerGains", "available", "gains_dir", "load_gains"]

@@ -28,6 +28,7 @@ class RoleCode(IntEnum):
 
     LEADER = 0      #: airspeed, altitude and a lateral mode (:class:`LateralMode`)
     TRAILER = 1     #: station keeping relative to ``leader_index``
+    GUIDED = 2      #: a path (approach, departure, crossing track): :mod:`~.guidance`, skipped by the formation kernels
 
 
 class LateralMode(IntEnum):

@@ -201,6 +201,10 @@ class P:
                         "aerodynamic reference point, structural x (aft positive)")
     AERO_RP_Z_IN = Prop("metrics/aero-rp-z-in", Unit.IN, _R,
                         "aerodynamic reference point, structural z (up positive)")
+    WEIGHT_LBF = Prop("inertia/weight-lbs", Unit.LB, _R, "total weight (mass in lb)")
+    EMPTY_WEIGHT_LB = Prop("inertia/empty-weight-lbs", Unit.LB, _R, "empty weight (mass in lb)")
+    POINTMASS_WEIGHT_LB = Prop("inertia/pointmass-weight-lbs[{i}]", Unit.LB, _R,
+                               "point mass i (crew, payload)", required=False)
     CG_X_IN = Prop("inertia/cg-x-in", Unit.IN, _R, "c.g., structural x (valid after run_ic)")
     CG_Z_IN = Prop("inertia/cg-z-in", Unit.IN, _R, "c.g., structural z (valid after run_ic)")
 
@@ -218,6 +222,11 @@ class P:
                         required=False)
     GEAR_CMD = Prop("gear/gear-cmd-norm", Unit.NORM, _RW, "landing gear command, 0 up .. 1 down",
                     required=False)
+    GEAR_POS = Prop("gear/gear-pos-norm", Unit.NORM, _R, "landing gear position, 0 up .. 1 down",
+                    required=False)
+    FLAP_CMD = Prop("fcs/flap-cmd-norm", Unit.NORM, _RW, "flap lever, 0 up .. 1 full (detents per model)",
+                    required=False)
+    FLAP_POS_NORM = Prop("fcs/flap-pos-norm", Unit.NORM, _R, "flap position, 0 up .. 1 full", required=False)
     MIXTURE_CMD = Prop("fcs/mixture-cmd-norm[{i}]", Unit.NORM, _RW,
                        "mixture command of engine i (piston engines)", required=False)
 
@@ -229,7 +238,11 @@ class P:
                        "magneto switch of the piston engines (3: both; write-only)", required=False)
     ENGINE_SET_RUNNING = Prop("propulsion/engine[{i}]/set-running", Unit.FLAG, _RW,
                               "1 starts engine i at once")
-    TANK_CONTENTS_LB = Prop("propulsion/tank[{i}]/contents-lbs", Unit.LB, _R, "fuel in tank i")
+    PROPULSION_SET_RUNNING = Prop("propulsion/set-running", Unit.FLAG, _W,
+                                  "-1 starts every engine JSBSim's way (FGPropulsion::InitRunning: piston "
+                                  "engines' magnetos and propeller too)")
+    TANK_CONTENTS_LB = Prop("propulsion/tank[{i}]/contents-lbs", Unit.LB, _RW,
+                            "fuel in tank i (written to set an aircraft's mass: jsbsim_io.configuration)")
     TANK_PCT_FULL = Prop("propulsion/tank[{i}]/pct-full", Unit.PERCENT, _R,
                          "fuel in tank i, percent of its capacity (contents / capacity)")
 

@@ -167,3 +167,53 @@ def check_trimmed_in_wind(fdm, name: str, airspeed_mps: float, wind_ned_mps: Seq
         raise RunFault(f"trim in the wind failed for aircraft {name!r}: true airspeed {tas:.3f} m/s "
                        f"(wanted {airspeed_mps:.3f}), ground velocity - wind - air velocity "
                        f"{np.round(v_ground - W - v_air, 4).tolist()} m/s", 0.0)
+
+
+def path_velocities_ned(airspeed_mps: float, track_rad: float, flight_path_rad: float,
+                        wind_ned_mps: Sequence[float]) -> tuple[np.ndarray, np.ndarray, float]:
+    """Air-relative and ground velocity of straight flight along a ground path in a wind.
+
+    The ground velocity points along the path: track ``track_rad`` (true,
+    from north), flight-path angle ``flight_path_rad`` over the ground (> 0
+    climbs; a 3 deg glide slope is -3 deg), so ``v_ground = s u`` with
+    ``u = (cos g cos chi, cos g sin chi, -sin g)``; its length s is the
+    root of ``|s u - W| = V`` (V = ``airspeed_mps``, W the wind, NED m/s):
+
+        s = u.W + sqrt((u.W)^2 - |W|^2 + V^2)
+
+    The aircraft heads along the horizontal part of ``v_air = v_ground - W``
+    (it crabs into a crosswind, no sideslip).  Returns (v_air, v_ground),
+    each NED (3,), m/s, and that heading, rad in [0, 2 pi).  InputError when
+    the wind is too strong to fly the path at V.  With no wind and a level
+    path this is :func:`level_velocities_ned` (heading = track).
+    """
+    W = np.asarray(wind_ned_mps, dtype=float)
+    if W.shape != (3,) or not np.all(np.isfinite(W)):
+        raise InputError(f"wind_ned_mps: must be 3 finite numbers, got {wind_ned_mps!r}")
+    cg = math.cos(flight_path_rad)
+    u = np.array([cg * math.cos(track_rad), cg * math.sin(track_rad), -math.sin(flight_path_rad)])
+    uw = float(u @ W)
+    disc = uw * uw - float(W @ W) + airspeed_mps * airspeed_mps
+    s = uw + math.sqrt(disc) if disc >= 0.0 else -1.0
+    v_ground = s * u
+    v_air = v_ground - W
+    if not s > 0.0 or math.hypot(v_air[0], v_air[1]) < 0.5 * airspeed_mps:
+        raise InputError(f"wind_ned_mps: a wind of {np.round(W, 2).tolist()} m/s cannot be flown along "
+                         f"track {math.degrees(track_rad):.1f} deg at {math.degrees(flight_path_rad):.1f} deg "
+                         f"and {airspeed_mps:g} m/s true airspeed")
+    heading = math.atan2(v_air[1], v_air[0]) % (2.0 * math.pi)
+    return v_air, v_ground, heading
+
+
+def set_ic_on_path(fdm, airspeed_mps: float, track_rad: float, flight_path_rad: float,
+                   wind_ned_mps: Sequence[float]) -> float:
+    """Write the initial heading and ground velocity of :func:`path_velocities_ned`; returns the heading.
+
+    Call after the position; the initial condition carries no wind of its own
+    (the wind goes into the gust channel for the trim, as in level flight).
+    """
+    _, v_ground, heading = path_velocities_ned(airspeed_mps, track_rad, flight_path_rad, wind_ned_mps)
+    fdm[P.IC_PSI_RAD.name] = heading
+    for prop, v in zip(IC_VELOCITY_NED, v_ground.tolist()):
+        fdm[prop.name] = v * FT_PER_M
+    return heading

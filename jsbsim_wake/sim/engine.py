@@ -24,13 +24,12 @@ from pathlib import Path
 
 import numpy as np
 
-from jsbsim_wake.errors import InputError, RunFault
+from jsbsim_wake.errors import InputError
 from jsbsim_wake.jsbsim_io.loader import LoadedModel, load_model
+from jsbsim_wake.jsbsim_io.configuration import AircraftConfiguration, check_configuration
 from jsbsim_wake.jsbsim_io.placement import set_ic_geodetic_height  # i11
 from jsbsim_wake.jsbsim_io.properties import P
-from jsbsim_wake.jsbsim_io.quiet import captured_fds
-from jsbsim_wake.jsbsim_io.wind import (check_trimmed_in_wind, level_velocities_ned, set_ic_level_in_wind,
-                                        wind_after_trim, wind_for_trim)
+from jsbsim_wake.jsbsim_io.trim import TrimTarget, trim_aircraft
 from jsbsim_wake.physics.coupling import CouplingModel, ReceiverTables
 from jsbsim_wake.physics.geodesy import R_ned_from_ecef, ecef_from_geodetic, geodetic_from_ecef
 from jsbsim_wake.physics.geometry import effective_tips_b
@@ -54,6 +53,10 @@ class AircraftSetup:
         flight, trimmed with JSBSim's full trim.
     geometry: coupling-geometry overrides (SI field names of
         :class:`~jsbsim_wake.physics.geometry.Geometry`); defaults from metrics.
+    configuration: flaps, gear and mass (default: the cruise configuration).
+    track_rad: None trims level at heading_rad; a ground track trims along it
+        at flight_path_rad over the ground, crabbed into the wind
+        (:class:`~jsbsim_wake.jsbsim_io.trim.TrimTarget`).
     """
 
     name: str
@@ -64,6 +67,14 @@ class AircraftSetup:
     role: str = "leader"
     leader: str | None = None
     geometry: dict = field(default_factory=dict)
+    configuration: AircraftConfiguration = AircraftConfiguration()
+    track_rad: float | None = None
+    flight_path_rad: float = 0.0
+    terrain_elevation_m: float | None = None   #: JSBSim's terrain height under the aircraft (None: leave it)
+
+    @property
+    def trim_target(self) -> TrimTarget:
+        return TrimTarget(self.airspeed_mps, self.heading_rad, self.track_rad, self.flight_path_rad)
 
 
 class CoSimulation:
@@ -90,6 +101,7 @@ class CoSimulation:
         for s in setups:
             self.vehicles.append(Vehicle(s.name, load(s.model, user_dir=aircraft_dir, dt_s=dt_s,
                                                       verbose=verbose)))
+            check_configuration(self.vehicles[-1].fdm, s.name, s.configuration)
         self.setups = tuple(setups)
         self._verbose = verbose
         n = len(setups)
@@ -127,19 +139,21 @@ class CoSimulation:
 
     # ----------------------------------------------------------------- set-up
     def initialise(self, wind_ned_mps: Sequence[float] = (0.0, 0.0, 0.0)) -> None:
-        """Place every aircraft, start its engines and trim it straight and level in the wind.
+        """Place every aircraft, configure it, start its engines and trim it in the wind.
 
         wind_ned_mps: the ambient wind W (velocity of the air over the ground,
         local NED, m/s).  Every aircraft is trimmed at its true airspeed
-        relative to the air, level over the ground, at its heading with no
-        sideslip (ground velocity = air velocity + W), and W stays in
+        relative to the air, level over the ground at its heading, or along
+        its ground track and flight-path angle (:class:`AircraftSetup`), with no
+        sideslip (ground velocity = air velocity + W), in its configuration
+        (:func:`~jsbsim_wake.jsbsim_io.trim.trim_aircraft`), and W stays in
         ``atmosphere/wind-*-fps`` for the whole run: the way is in
         :mod:`jsbsim_wake.jsbsim_io.wind`, and the trimmed state is checked.
         """
         self._wind_ned_mps[:] = wind_ned_mps     # in place: path mode's cached call holds this array
         wind = self._wind_ned_mps.tolist()
         for s in self.setups:                    # InputError (a vertical wind too strong) before any trim
-            level_velocities_ned(s.airspeed_mps, s.heading_rad, wind)
+            s.trim_target.check_wind(wind)
         self._path = None      # path mode: a fresh history from the trimmed state
         for v, s in zip(self.vehicles, self.setups):
             ecef = self.origin_ecef_m + self.R_ned0_from_ecef.T @ np.asarray(s.position_ned_m, float)
@@ -148,32 +162,11 @@ class CoSimulation:
             fdm[P.IC_LAT_GEOD_RAD.name] = lat
             fdm[P.IC_LON_RAD.name] = lon
             set_ic_geodetic_height(fdm, h)        # i11: WGS-84 geodetic, not above JSBSim's sea-level radius
-            set_ic_level_in_wind(fdm, s.airspeed_mps, s.heading_rad, wind)
-            with captured_fds(self._verbose):
-                fdm.run_ic()
-                for i in range(v.n_engines):
-                    fdm[P.ENGINE_SET_RUNNING.at(i).name] = 1
-                    fdm[P.THROTTLE_CMD.at(i).name] = 0.6
-                pm = fdm.get_property_manager()
-                if pm.hasNode(P.GEAR_CMD.name):
-                    fdm[P.GEAR_CMD.name] = 0.0     # cruise configuration (the gains are tuned gear-up)
-                if pm.hasNode(P.MAGNETO_CMD.name):
-                    fdm[P.MAGNETO_CMD.name] = 3
-                for i in range(v.n_engines):
-                    if pm.hasNode(P.MIXTURE_CMD.at(i).name):
-                        fdm[P.MIXTURE_CMD.at(i).name] = 1.0
-                wind_for_trim(fdm, wind)
-                fdm.run()
-                try:
-                    fdm[P.DO_SIMPLE_TRIM.name] = 1
-                    ok = True
-                except RuntimeError:
-                    ok = False
-            if not ok or fdm[P.TRIM_COMPLETED.name] != 1:
-                raise RunFault(f"trim failed for aircraft {v.name!r} ({s.model} at "
-                               f"{s.airspeed_mps:.1f} m/s, {h:.0f} m)", 0.0)
-            wind_after_trim(fdm, wind)
-            check_trimmed_in_wind(fdm, v.name, s.airspeed_mps, wind)
+            # the gains are tuned in the configuration given (default: cruise, gear up)
+            if s.terrain_elevation_m is not None:
+                fdm[P.IC_TERRAIN_FT.name] = s.terrain_elevation_m * FT_PER_M
+            trim_aircraft(fdm, v.name, s.model, v.n_engines, s.trim_target, wind, s.configuration,
+                          height_m=h, verbose=self._verbose)
         self._build_tables()
         self.read_states()
 

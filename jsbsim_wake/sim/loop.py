@@ -54,6 +54,7 @@ from jsbsim_wake.outputs import check_file
 from jsbsim_wake.sim.controllers import ControllerContext, build_controller, controller_label, load_factory
 from jsbsim_wake.sim.engine import AircraftSetup, CoSimulation
 from jsbsim_wake.sim.fuel import FuelGauge
+from jsbsim_wake.sim.procedures import Procedures, load_aircraft_gains
 from jsbsim_wake.sim.io_layout import pack_controls
 from jsbsim_wake.sim.live_params import LiveParameters
 from jsbsim_wake.sim.observation import N_CTRL, Observation
@@ -97,10 +98,8 @@ class StepLoop:
         self._factories = {}
         for i, a in enumerate(scenario.aircraft):
             find_model(a.model, scenario.aircraft_dir)   # InputError naming an unknown aircraft
-            try:
-                self.gains[a.name] = load_gains(a.gains or a.model)
-            except InputError as exc:
-                raise InputError(f"aircraft[{i}].gains: {exc}") from None
+            # a guided aircraft's default is its model's approach gains, and it needs a [guidance] section
+            self.gains[a.name] = load_aircraft_gains(a, f"aircraft[{i}].gains")
             if a.controller is not None:
                 self._factories[i] = load_factory(a.controller, f"aircraft[{i}].controller", search_dir)
         self._controller_labels = {i: controller_label(scenario, i) for i in self._factories}
@@ -173,10 +172,29 @@ class StepLoop:
         by_name = {a.name: a for a in sc.aircraft}
         lead = next(a for a in sc.aircraft if a.role is Role.LEADER)
         alt0 = lead.altitude_m if lead.altitude_m is not None else sc.origin_alt_m
+        # the guided aircraft's starts, trims and paths (approach, departure, crossing: sim.procedures)
+        self.procedures = Procedures.build(sc, alt0, sc.atmosphere.wind_ned_mps)
+        starts = self.procedures.starts
+        if lead.name in starts:
+            alt0 = starts[lead.name].height_m
         heading = lead.heading_rad
         setups = [AircraftSetup(a.name, a.model, (0.0, 0.0, 0.0), lead.airspeed_mps, heading,
-                                role=a.role.value, leader=a.leader, geometry=a.geometry)
+                                role=a.role.value, leader=a.leader, geometry=a.geometry,
+                                configuration=a.configuration,
+                                terrain_elevation_m=None if sc.runway is None else sc.runway.elevation_m)
+                  if a.name not in starts else
+                  AircraftSetup(a.name, a.model, starts[a.name].position_ned_m, starts[a.name].target.airspeed_mps,
+                                starts[a.name].target.track_rad, role=a.role.value, leader=a.leader,
+                                geometry=a.geometry, configuration=a.configuration,
+                                track_rad=starts[a.name].target.track_rad,
+                                flight_path_rad=starts[a.name].target.flight_path_rad,
+                                terrain_elevation_m=None if sc.runway is None else sc.runway.elevation_m)
                   for a in sc.aircraft]
+        for st in setups:               # a wind that cannot be flown: InputError before anything runs
+            try:
+                st.trim_target.check_wind(sc.atmosphere.wind_ned_mps)
+            except InputError as exc:
+                raise InputError(f"atmosphere.{exc} (aircraft {st.name!r})") from None
         self.sim = CoSimulation(setups, sc.coupling, origin_lat_rad=sc.origin_lat_rad,
                                 origin_lon_rad=sc.origin_lon_rad, origin_alt_m=sc.origin_alt_m,
                                 dt_s=sc.dt_s, wake=self.options.wake, verbose=self.options.verbose,
@@ -187,8 +205,10 @@ class StepLoop:
         spans = {a.name: a.geometry.get("span_m", P.SPAN_FT.to_si(v.fdm[P.SPAN_FT.name]))
                  for a, v in zip(sc.aircraft, self.sim.vehicles)}
         positions: dict[str, np.ndarray] = {lead.name: np.array([0.0, 0.0, sc.origin_alt_m - alt0])}
+        positions.update({name: np.array(st.position_ned_m) for name, st in starts.items()})
         self.script_tables = ScriptTables.build(
-            sc.aircraft, {a.name: spans[a.leader] for a in sc.aircraft if a.leader}, lead.airspeed_mps, alt0)
+            self.procedures.with_stations(sc.aircraft, positions, heading),
+            {a.name: spans[a.leader] for a in sc.aircraft if a.leader}, lead.airspeed_mps, alt0)
         self.trailer_scripts: dict[str, TrailerScript] = {
             a.name: TrailerScript(self.script_tables, i) for i, a in enumerate(sc.aircraft) if a.leader}
 
@@ -324,7 +344,7 @@ class StepLoop:
             sim.set_turbulence(sc.atmosphere.jsbsim_turbulence.jsbsim_code, sc.atmosphere.turbulence_severity,
                                sc.atmosphere.turbulence_wind_20ft_mps, sc.atmosphere.seed)
         self.autopilots = BuiltinAutopilots(sc, self.gains, self.trims, self.script_tables,
-                                            sim.telemetry, sim._leader_index)
+                                            sim.telemetry, sim._leader_index, self.procedures)
         self.builtin_controls = self.autopilots.controls
         self._build_kernel_args()
         self._pacer = None

@@ -24,6 +24,7 @@ from enum import IntEnum
 
 from numba import njit
 
+from jsbsim_wake.control.guidance import guidance_step
 from jsbsim_wake.control.kernel import formation_autopilot_step
 from jsbsim_wake.control.layout import CMD, RoleCode
 from jsbsim_wake.sim.bridge import bridge_step
@@ -44,7 +45,7 @@ class SENSE(IntEnum):
 def control_step(t_s, dt_s, rows, role_code, start_m, moves, n_moves, phase_starts_s, n_phases,
                  leader_starts_s, leader_commands, leader_phase_of, n_leader, leader_index,
                  reference, R_vl_from_ecef, gains, trim,
-                 ap_state, commands, phases, prev_phases, controls, write_map, writes, gust_ned_fps,
+                 ap_state, commands, phases, prev_phases, controls, guidance, write_map, writes, gust_ned_fps,
                  rates_eff):
     """Script commands at ``t_s`` (s), every built-in autopilot, and the flat writes.
 
@@ -55,8 +56,12 @@ def control_step(t_s, dt_s, rows, role_code, start_m, moves, n_moves, phase_star
     ``controls`` the :class:`~jsbsim_wake.control.pack.Autopilots` arrays
     (``reference``, ``R_vl_from_ecef``: the trailers' station references, see
     :func:`~jsbsim_wake.control.kernel.formation_autopilot_step`);
-    ``phases``/``prev_phases`` (n,) int64.  ``writes`` receives the controls
-    and the wake (``gust_ned_fps``, ``rates_eff``).  Returns :class:`SENSE` flags.
+    ``phases``/``prev_phases`` (n,) int64.  ``guidance``: the path guidance's
+    (role, path, gains, state) (:attr:`~jsbsim_wake.control.guidance_pack.Guidance.args`): its role
+    array is the one the autopilots see (GUIDED aircraft are skipped by the
+    formation kernel and flown by :func:`~jsbsim_wake.control.guidance.guidance_step`).
+    ``writes`` receives the controls and the wake (``gust_ned_fps``,
+    ``rates_eff``).  Returns :class:`SENSE` flags.
     """
     script_commands(t_s, role_code, start_m, moves, n_moves, phase_starts_s, n_phases,
                     leader_starts_s, leader_commands, leader_phase_of, n_leader, commands, phases)
@@ -74,8 +79,10 @@ def control_step(t_s, dt_s, rows, role_code, start_m, moves, n_moves, phase_star
         for c in range(AC.N_M, AC.R_RAD_S + 1):
             if not math.isfinite(rows[i, c]):
                 flags |= SENSE.NOT_FINITE
-    formation_autopilot_step(rows, leader_index, role_code, reference, R_vl_from_ecef, gains, trim, ap_state,
+    role, path, guidance_gains, guidance_state = guidance
+    formation_autopilot_step(rows, leader_index, role, reference, R_vl_from_ecef, gains, trim, ap_state,
                              commands, dt_s, controls)
+    guidance_step(rows, role, path, guidance_gains, guidance_state, gains, trim, ap_state, dt_s, controls)
     pack_controls(controls, write_map, writes)
     pack_wake(gust_ned_fps, rates_eff, write_map, writes)
     return flags
@@ -88,7 +95,7 @@ def sense_straight(reads, read_map, raw, origin_ecef_m, R_ned0_from_ecef, tips_b
                    tel_fil, t_s, dt_s, role_code, start_m, moves, n_moves, phase_starts_s, n_phases,
                    leader_starts_s, leader_commands, leader_phase_of, n_leader, leader_index,
                    reference, R_vl_from_ecef, gains,
-                   trim, ap_state, commands, phases, prev_phases, controls, write_map, writes):
+                   trim, ap_state, commands, phases, prev_phases, controls, guidance, write_map, writes):
     """The whole sensed half of a straight-mode step (see the module docstring)."""
     raw_from_reads(reads, read_map, raw)
     bridge_step(raw, origin_ecef_m, R_ned0_from_ecef, tips_b, effective_span_m, segments_b, w_alpha,
@@ -97,7 +104,7 @@ def sense_straight(reads, read_map, raw, origin_ecef_m, R_ned0_from_ecef, tips_b
     return control_step(t_s, dt_s, tel, role_code, start_m, moves, n_moves, phase_starts_s, n_phases,
                         leader_starts_s, leader_commands, leader_phase_of, n_leader, leader_index,
                         reference, R_vl_from_ecef, gains,
-                        trim, ap_state, commands, phases, prev_phases, controls, write_map, writes,
+                        trim, ap_state, commands, phases, prev_phases, controls, guidance, write_map, writes,
                         gust_ned_fps, rates_eff)
 
 
@@ -109,7 +116,7 @@ def sense_straight_turbulent(reads, read_map, raw, origin_ecef_m, R_ned0_from_ec
                              n_phases, leader_starts_s, leader_commands, leader_phase_of, n_leader,
                              leader_index,
                              reference, R_vl_from_ecef, gains, trim, ap_state, commands, phases, prev_phases,
-                             controls,
+                             controls, guidance,
                              write_map, writes, *turbulence):
     """:func:`sense_straight` with the shared turbulence field added to the wake before the writes.
 
@@ -125,5 +132,5 @@ def sense_straight_turbulent(reads, read_map, raw, origin_ecef_m, R_ned0_from_ec
     return control_step(t_s, dt_s, tel, role_code, start_m, moves, n_moves, phase_starts_s, n_phases,
                         leader_starts_s, leader_commands, leader_phase_of, n_leader, leader_index,
                         reference, R_vl_from_ecef, gains,
-                        trim, ap_state, commands, phases, prev_phases, controls, write_map, writes,
+                        trim, ap_state, commands, phases, prev_phases, controls, guidance, write_map, writes,
                         gust_ned_fps, rates_eff)
