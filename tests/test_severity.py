@@ -12,7 +12,7 @@ from jsbsim_wake.errors import InputError
 from jsbsim_wake.metrics.roll_control import RollAuthority
 from jsbsim_wake.metrics.severity import (G0_MPS2, ReferenceMode, SeverityAccumulator, SeverityThresholds,
                                           exceedances, load_factor_z, pair_figures, severity_figures, wrap_pi)
-from jsbsim_wake.sim.telemetry import AC, PAIR
+from jsbsim_wake.telemetry import AC, PAIR
 
 DT_S = 1.0 / 120.0
 #: an F-16-like authority (the numbers of the identification at 25 kft, 290 KTAS)

@@ -9,7 +9,7 @@ treats IntEnum members as compile-time constants).
 ``state``     (n, len(S))    float64: integrals, filters, mode memory, :func:`~.pack.new_state`
 ``commands``  (n, len(CMD))  float64: what each aircraft is asked to fly this step
 ``controls``  (n, len(CTL))  float64: the normalised commands out
-``role_code`` (n,)           int64:   :class:`RoleCode` per aircraft
+``role_code`` (n,)           int64:   :class:`RoleCode` per aircraft (GUIDED: :mod:`~.guidance`)
 ``leader_index`` (n,)        int64:   each aircraft's leader (-1 for a leader)
 ``reference`` (n, len(REF))  float64: each trailer's station reference, :func:`~.pack.pack_reference`
 
@@ -28,6 +28,7 @@ class RoleCode(IntEnum):
 
     LEADER = 0      #: airspeed, altitude and a lateral mode (:class:`LateralMode`)
     TRAILER = 1     #: station keeping relative to ``leader_index``
+    GUIDED = 2      #: a path (approach, departure, crossing track): :mod:`~.guidance`, skipped by the formation kernels
 
 
 class LateralMode(IntEnum):

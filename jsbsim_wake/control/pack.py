@@ -15,6 +15,7 @@ import numpy as np
 import numpy.typing as npt
 
 from jsbsim_wake.control.gains import LeaderGains, PidGains, TrailerGains
+from jsbsim_wake.control.guidance_pack import Guidance, no_guidance
 from jsbsim_wake.control.kernel import reset_state
 from jsbsim_wake.control.layout import (CMD, CTL, G, PID_LOOPS, REF, S, TR, LateralMode, PidTerm,
                                         ReferenceMode, RoleCode)
@@ -184,7 +185,9 @@ class Pilot(NamedTuple):
     aircraft's local NED at the step (the step points it at its frames; a caller that fills
     rows by other means fills it, see :func:`~jsbsim_wake.physics.geodesy.R_ned_from_ecef`);
     gains (n, len(G)); trim (n, len(TR)); state (n, len(S)), updated by each step;
-    commands (n, len(CMD)), filled by the script; controls (n, len(CTL)), written by each step.
+    commands (n, len(CMD)), filled by the script; controls (n, len(CTL)), written by each step;
+    guidance: the path guidance of the aircraft whose role is GUIDED
+    (:class:`~.guidance_pack.Guidance`; flown by :func:`~.guidance.guidance_step`).
     """
 
     role_code: npt.NDArray[np.int64]
@@ -197,22 +200,34 @@ class Pilot(NamedTuple):
     state: npt.NDArray[np.float64]
     commands: npt.NDArray[np.float64]
     controls: npt.NDArray[np.float64]
+    guidance: Guidance
 
 
 def build_pilot(gains: Sequence[LeaderGains | TrailerGains], trims: Sequence[TrimPoint],
                 leader_index: Sequence[int] | np.ndarray, references: Sequence[ReferenceMode] | None = None,
-                R_vl_from_ecef: np.ndarray | None = None, R_ned_from_ecef: np.ndarray | None = None) -> Pilot:
+                R_vl_from_ecef: np.ndarray | None = None, R_ned_from_ecef: np.ndarray | None = None,
+                guidance: Guidance | None = None) -> Pilot:
     """A :class:`Pilot` packed from each aircraft's role gains, trim point and leader (-1: none).
 
     ``references``: each trailer's :class:`ReferenceMode` (default all
     PREDECESSOR); any other needs ``R_vl_from_ecef``, the rotation of the
     frame the telemetry's ``N_M .. D_M`` are in.  ``leader_index``, when an int64
     array, is held (not copied); ``R_ned_from_ecef`` (n, 3, 3) likewise (default: zeros).
+    ``guidance``: the aircraft that fly a path (:func:`~.guidance_pack.build_guidance`; default
+    none); their role becomes GUIDED, and their ``gains`` are the leader gains (inner loops, speed).
     """
     n = len(gains)
     if len(leader_index) != n:
         raise InputError(f"Pilot: {len(leader_index)} leader indices for {n} aircraft")
     roles = pack_roles(gains)
+    if guidance is None:
+        guidance = no_guidance(n)
+    if guidance.path.shape[0] != n:
+        raise InputError(f"Pilot: guidance for {guidance.path.shape[0]} aircraft, {n} gain sets")
+    for i in np.flatnonzero(guidance.guided):
+        if roles[i] != RoleCode.LEADER:
+            raise InputError(f"Pilot: guided aircraft {i} needs leader gains (inner loops and speed)")
+        roles[i] = RoleCode.GUIDED
     for i, (role, k) in enumerate(zip(roles, leader_index)):
         if role == RoleCode.TRAILER and not (0 <= k < n and k != i):
             raise InputError(f"Pilot: trailer {i} has no valid leader (index {k})")
@@ -235,7 +250,8 @@ def build_pilot(gains: Sequence[LeaderGains | TrailerGains], trims: Sequence[Tri
     return Pilot(role_code=roles, leader_index=index, reference=reference,
                  R_vl_from_ecef=np.ascontiguousarray(R_vl_from_ecef, dtype=np.float64),
                  R_ned_from_ecef=R_ned_from_ecef, gains=pack_gains(gains, trims), trim=pack_trim(trims),
-                 state=new_state(n), commands=new_commands(n), controls=np.zeros((n, len(CTL))))
+                 state=new_state(n), commands=new_commands(n), controls=np.zeros((n, len(CTL))),
+                 guidance=guidance)
 
 
 def empty_pilot(n: int) -> Pilot:
@@ -244,7 +260,7 @@ def empty_pilot(n: int) -> Pilot:
                  reference=np.zeros((n, len(REF))), R_vl_from_ecef=np.full((3, 3), np.nan),
                  R_ned_from_ecef=np.zeros((n, 3, 3)), gains=np.full((n, len(G)), np.nan),
                  trim=np.full((n, len(TR)), np.nan), state=new_state(n), commands=new_commands(n),
-                 controls=np.zeros((n, len(CTL))))
+                 controls=np.zeros((n, len(CTL))), guidance=no_guidance(n))
 
 
 __all__ = ["Pilot", "build_pilot", "empty_pilot", "narrowed", "new_commands", "new_state", "pack_gains", "pack_leader_command",

@@ -56,7 +56,7 @@ from numba import njit
 from jsbsim_wake import validation as val
 from jsbsim_wake.errors import InputError
 from jsbsim_wake.metrics.roll_control import RollAuthority, roll_control_ratio, vortex_rolling_moment_nm
-from jsbsim_wake.sim.telemetry import AC, PAIR
+from jsbsim_wake.telemetry import AC, PAIR
 from jsbsim_wake.units import RAD_PER_DEG
 
 #: Standard gravity, m/s^2: the unit of the load factors.
@@ -593,7 +593,7 @@ class SeverityAccumulator:
         ``PATH`` every :meth:`update` passes the followers' reference heights.
 
     Per step: ``update(tel.aircraft, tel.pairs)`` with the telemetry arrays the engine
-    overwrites (:mod:`jsbsim_wake.sim.telemetry`): it reads T_S, PHI/THETA/PSI_RAD,
+    overwrites (:mod:`jsbsim_wake.telemetry`): it reads T_S, PHI/THETA/PSI_RAD,
     P_RAD_S, ALT_M, VN/VE/VD_MPS, VTAS_MPS, P_EFF_RAD_S (and REL_Z_M, CMD_Z_M with
     ``COMMAND``) of each follower, and PAIR.FILAMENT_DIST_M of its row.  It allocates
     nothing per step.

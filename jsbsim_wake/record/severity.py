@@ -39,7 +39,7 @@ from jsbsim_wake.metrics.severity import (EncounterSeverity, PairFigures, Refere
                                           SeverityThresholds, load_factor_z, pair_figures, severity_figures)
 from jsbsim_wake.record.reader import Run
 from jsbsim_wake.record.topics import AircraftTopic, generator_column
-from jsbsim_wake.sim.telemetry import PAIR
+from jsbsim_wake.telemetry import PAIR
 
 SCHEMA_NAME = "jsbsim_wake.EncounterSeverity"
 #: The last part of the topic, ``/aircraft/<follower>/severity``.

@@ -6,6 +6,7 @@
     2 couple      the wake on every receiver: straight or path  (sim.couple)
     3 turbulence  the shared field added, where it is on         (sim.turbulence_stage)
     4 control     script commands, then every built-in autopilot (sim.script, control.kernel)
+                  and the path guidance (control.guidance)
     5 write       controls and wake into the flat writes         (sim.io_layout)
 
 ``stages`` (:class:`STAGE`) switches 2-4 (the solo probe couples only); 1 and 5
@@ -20,6 +21,7 @@ from enum import IntEnum
 
 from numba import njit
 
+from jsbsim_wake.control.guidance import guidance_step
 from jsbsim_wake.control.kernel import autopilot_step
 from jsbsim_wake.control.layout import CMD, RoleCode
 from jsbsim_wake.control.pack import Pilot
@@ -50,7 +52,8 @@ class STAGE(IntEnum):
 
 @njit(cache=True)
 def control_stage(t_s: float, dt_s: float, rows, script: ScriptArrays, pilot: Pilot) -> int:
-    """Script commands at ``t_s`` (s), then every built-in autopilot's controls (into ``pilot.controls``).
+    """Script commands at ``t_s`` (s), then every built-in autopilot's and the path guidance's controls
+    (into ``pilot.controls``).
 
     ``rows``: telemetry (n, len(AC)); the commanded station (``AC.CMD_*``) and the phase
     (``AC.PHASE``, -1 for leaders) are written into it.  Returns SENSE.PHASE_CHANGED if a
@@ -70,6 +73,7 @@ def control_stage(t_s: float, dt_s: float, rows, script: ScriptArrays, pilot: Pi
         if phases[i] != script.prev_phases[i]:
             flags |= SENSE.PHASE_CHANGED
     autopilot_step(rows, pilot, dt_s)
+    guidance_step(rows, pilot, dt_s)
     return flags
 
 
