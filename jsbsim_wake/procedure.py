@@ -44,6 +44,7 @@ Keys (TOML, every unit in the name)::
     autopilot = "approach"
     separation_nm = 3.0           # or separation_s (time at the follower's ground speed), or distance_nm
     path_offset_m = [0.0, 0.0]    # start this far right of and above the path (a capture)
+    path_shift_m = [0.0, 0.0]     # fly a parallel path, this far right of and above the procedure's
     airspeed_mps = 72.0           # default: the leader's
 
     [[aircraft]]                  # an en-route crossing under the leader's track
@@ -130,13 +131,17 @@ class ProcedureConfig:
     separation_m: float | None = None      #: behind the leader along the path, horizontal
     separation_s: float | None = None      #: behind the leader, at this aircraft's ground speed
     path_offset_m: tuple[float, float] = (0.0, 0.0)   #: start right of, above the path
+    #: the path itself moved right, up (a parallel path: a follower off its generator's path, as the
+    #: Monte Carlo studies sample it); the decision height moves with it
+    path_shift_m: tuple[float, float] = (0.0, 0.0)
     climb_rad: float = DEFAULT_CLIMB_RAD   #: departure: flight-path angle of the climb-out
     crossing: Crossing | None = None       #: track: the crossing geometry
 
 
 #: Aircraft keys read here (scenario.py adds them to its own).
 CONFIGURATION_KEYS = ("flaps", "gear", "mass_kg")
-PROCEDURE_KEYS = ("autopilot", "distance_nm", "separation_nm", "separation_s", "path_offset_m", "climb_deg",
+PROCEDURE_KEYS = ("autopilot", "distance_nm", "separation_nm", "separation_s", "path_offset_m", "path_shift_m",
+                  "climb_deg",
                   "crossing")
 _RUNWAY = ("threshold_lat_deg", "threshold_lon_deg", "elevation_m", "heading_deg", "glide_slope_deg",
            "aiming_point_m", "decision_height_m", "liftoff_m")
@@ -210,6 +215,7 @@ def parse_procedure(a: Mapping[str, Any], path: str, *, leader: bool, has_runway
             if key in a:
                 raise InputError(f"{v.join(path, key)}: not a key of autopilot = \"track\" (see crossing)")
         return ProcedureConfig(autopilot=autopilot, path_offset_m=_offset(a, path),
+                               path_shift_m=_offset(a, path, "path_shift_m"),
                                crossing=_crossing(v.get(a, "crossing", path), v.join(path, "crossing")))
     if "crossing" in a:
         raise InputError(f"{v.join(path, 'crossing')}: only autopilot = \"track\" takes it")
@@ -236,15 +242,16 @@ def parse_procedure(a: Mapping[str, Any], path: str, *, leader: bool, has_runway
         separation_m=opt("separation_nm", M_PER_NM, exclusive_minimum=0.0, maximum=30.0),
         separation_s=opt("separation_s", 1.0, exclusive_minimum=0.0, maximum=900.0),
         path_offset_m=_offset(a, path),
+        path_shift_m=_offset(a, path, "path_shift_m"),
         climb_rad=math.radians(v.number(a.get("climb_deg", math.degrees(DEFAULT_CLIMB_RAD)),
                                         v.join(path, "climb_deg"), minimum=1.0, maximum=15.0)))
 
 
-def _offset(a: Mapping[str, Any], path: str) -> tuple[float, float]:
-    off = v.vector(a.get("path_offset_m", [0.0, 0.0]), v.join(path, "path_offset_m"), 2)
+def _offset(a: Mapping[str, Any], path: str, key: str = "path_offset_m") -> tuple[float, float]:
+    off = v.vector(a.get(key, [0.0, 0.0]), v.join(path, key), 2)
     for i, x in enumerate(off):
         if abs(x) > 5000.0:
-            raise InputError(f"{v.join(v.join(path, 'path_offset_m'), i)}: must be within 5000 m, got {x:g}")
+            raise InputError(f"{v.join(v.join(path, key), i)}: must be within 5000 m, got {x:g}")
     return off[0], off[1]
 
 

@@ -24,6 +24,7 @@ from typing import Any
 
 from jsbsim_wake import validation as v
 from jsbsim_wake.coupling_case import parse_model
+from jsbsim_wake.encounter import EncounterConfig, parse_encounter
 from jsbsim_wake.errors import InputError
 from jsbsim_wake.jsbsim_io.configuration import AircraftConfiguration
 from jsbsim_wake.physics.coupling import CouplingModel
@@ -200,6 +201,7 @@ class Scenario:
     wake_path: PathWakeConfig = field(default_factory=PathWakeConfig)   #: options of wake = "path"
     aircraft_dir: str | None = None     #: the user's own JSBSim aircraft folder, searched first
     runway: Runway | None = None        #: ``[runway]``: the approach and departure procedures' runway
+    encounter: EncounterConfig | None = None   #: ``[encounter]``: the follower whose severity is measured
 
     def index(self, name: str) -> int:
         return [a.name for a in self.aircraft].index(name)
@@ -208,7 +210,7 @@ class Scenario:
 # ---------------------------------------------------------------------------- parsing
 
 _TOP = ("name", "description", "duration_s", "dt_s", "wake", "wake_path", "origin", "coupling",
-        "atmosphere", "limits", "aircraft_dir", "runway", "aircraft")
+        "atmosphere", "limits", "aircraft_dir", "runway", "encounter", "aircraft")
 _WAKE_PATH = ("sample_interval_s", "history_s", "descent", "decay", "decay_a", "decay_radius_star",
               "decay_nu1_star", "decay_nu2_star", "decay_t2_star", "merge_ratio", "cull_distance_m",
               "near_field")
@@ -514,7 +516,8 @@ def parse_scenario(doc: Any, *, name: str, source_text: str = "", source_path: s
         atmosphere=atmosphere, limits=limits, aircraft=aircraft,
         source_text=source_text, source_path=source_path,
         wake_path=_wake_path(d.get("wake_path", {})),
-        aircraft_dir=_aircraft_dir(d.get("aircraft_dir"), source_path), runway=runway)
+        aircraft_dir=_aircraft_dir(d.get("aircraft_dir"), source_path), runway=runway,
+        encounter=None if "encounter" not in d else parse_encounter(d["encounter"], names))
 
 
 def _aircraft_dir(value: Any, source_path: str) -> str | None:

@@ -209,6 +209,31 @@ def guidance_step(rows: np.ndarray, pilot: Pilot, dt_s: float) -> None:
 
 
 @njit(cache=True)
+def path_stations(rows: np.ndarray, pilot: Pilot) -> None:
+    """Write each guided trailer's path as its commanded station (``AC.CMD_X_M .. CMD_Z_M``).
+
+    The station is the point of the path abreast of the aircraft, in its leader's heading
+    frame (x behind, y right, z down, m): the telemetry's station error ``REL - CMD`` is then
+    the deviation from the path (cross track and height, the along-track part zero), and
+    ``h + (REL_Z - CMD_Z)`` the path's height, the undisturbed reference of the severity
+    figures.  The path's cross-track axis is taken as the leader frame's y (the courses are
+    the same on an approach and a departure; a crossing's trailer has no such station and
+    keeps its start offset's x, y).
+    """
+    path = pilot.guidance.path
+    for i in range(rows.shape[0]):
+        if pilot.role_code[i] != RoleCode.GUIDED or pilot.leader_index[i] < 0:
+            continue
+        _, cross, height, _, _, _, _ = deviations(rows, i, path)
+        rows[i, AC.CMD_Z_M] = rows[i, AC.REL_Z_M] + height
+        # the cross track along the leader frame's y where the path runs along the leader's heading
+        # (to its crab angle in a crosswind, a few degrees)
+        if math.cos(path[i, PATH.COURSE_RAD] - rows[pilot.leader_index[i], AC.PSI_RAD]) > 0.9:
+            rows[i, AC.CMD_X_M] = rows[i, AC.REL_X_M]
+            rows[i, AC.CMD_Y_M] = rows[i, AC.REL_Y_M] - cross
+
+
+@njit(cache=True)
 def reset_guidance(gstate: np.ndarray) -> None:
     """Clear every guidance integral and memory (a new run)."""
     for i in range(gstate.shape[0]):
@@ -217,5 +242,5 @@ def reset_guidance(gstate: np.ndarray) -> None:
         gstate[i, GS.V_PREV_MPS] = math.nan
 
 
-__all__ = ["deviations", "guidance_step", "guided_step", "lateral_bank", "limited_pid", "path_deviation", "reset_guidance",
+__all__ = ["deviations", "guidance_step", "guided_step", "path_stations", "lateral_bank", "limited_pid", "path_deviation", "reset_guidance",
            "speed_rate"]

@@ -62,6 +62,7 @@ from pathlib import Path
 
 from jsbsim_wake.errors import InputError, RunFault
 from jsbsim_wake.jsbsim_io.loader import load_model
+from jsbsim_wake.jsbsim_io.configuration import AircraftConfiguration, check_configuration, set_mass
 from jsbsim_wake.jsbsim_io.properties import P, bind, read_si
 from jsbsim_wake.jsbsim_io.quiet import captured_fds
 from jsbsim_wake.metrics.roll_control import RollAuthority
@@ -84,12 +85,14 @@ class FlightCondition:
     airspeed_mps: true airspeed, m/s, > 0.
     flaps_norm: ``fcs/flap-cmd-norm``, 0 .. 1 (approach: airliners trim at 2000 ft only with 0.5).
     gear_down: gear down (``gear/gear-cmd-norm`` 1), else up.
+    mass_kg: the aircraft's mass (its fuel scaled to it, :func:`~.configuration.set_mass`), kg; None: the model's.
     """
 
     altitude_m: float
     airspeed_mps: float
     flaps_norm: float = 0.0
     gear_down: bool = False
+    mass_kg: float | None = None
 
     def __post_init__(self) -> None:
         checks = (("altitude_m", -400.0, 20000.0), ("airspeed_mps", 1e-9, 1000.0), ("flaps_norm", 0.0, 1.0))
@@ -179,6 +182,9 @@ def trimmed_fdm(model: str, condition: FlightCondition, *, user_dir: Path | None
     fdm = loaded.fdm
     if loaded.wake is None or not fdm.get_property_manager().hasNode(P.WAKE_P_EFF_RAD_S.name):
         raise InputError(f"aircraft {model!r}: not wake-aware, its roll damping cannot be probed")
+    if condition.mass_kg is not None:
+        check_configuration(fdm, model, AircraftConfiguration(condition.flaps_norm, mass_kg=condition.mass_kg))
+        set_mass(fdm, condition.mass_kg)
     fdm[P.IC_ALT_SL_FT.name] = P.IC_ALT_SL_FT.from_si(condition.altitude_m)
     fdm[P.IC_VTAS_FPS.name] = P.IC_VTAS_FPS.from_si(condition.airspeed_mps)
     fdm[P.IC_PSI_RAD.name] = 0.0
@@ -305,10 +311,11 @@ def _initial_rate_damping(fdm, probe: _Probe, trim_cmd: float, dp: float) -> flo
     return (moments[0] - moments[1]) / (2.0 * dp)
 
 
-def condition_from_trim(trim, *, flaps_norm: float = 0.0, gear_down: bool = False) -> FlightCondition:
+def condition_from_trim(trim, *, flaps_norm: float = 0.0, gear_down: bool = False,
+                        mass_kg: float | None = None) -> FlightCondition:
     """The :class:`FlightCondition` of a run's trim point (:class:`~jsbsim_wake.control.signals.TrimPoint`:
-    its height above JSBSim's sea level and true airspeed), with the flaps and gear it flew."""
-    return FlightCondition(float(trim.alt_m), float(trim.airspeed_mps), flaps_norm, gear_down)
+    its height above JSBSim's sea level and true airspeed), with the flaps, gear and mass it flew."""
+    return FlightCondition(float(trim.alt_m), float(trim.airspeed_mps), flaps_norm, gear_down, mass_kg)
 
 
 __all__ = ["FlightCondition", "IdentificationChecks", "RollIdentification", "condition_from_trim",

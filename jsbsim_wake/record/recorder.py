@@ -298,13 +298,15 @@ class Recorder:
         if self._read_reply() != Reply.SYNCED:
             raise RunFault(f"recorder: the writer process for {self._path} stopped")
 
-    def finish(self, reason: str = "completed", status: Mapping[str, str] | None = None) -> None:
+    def finish(self, reason: str = "completed", status: Mapping[str, str] | None = None,
+               messages: list[dict] | None = None) -> None:
         """Write the remaining rows and the final status, and return once the writer says the file is closed.
 
         Idempotent.  ``reason`` is free text ("completed", "interrupted",
         "diverged: ...").  ``status``: more fields of the status metadata
         record (strings; the writer's own ``reason``, ``complete``, ``rows``
-        ... take precedence).  Raises :class:`RunFault` if the writer did not
+        ... take precedence).  ``messages``: closing messages on their own topics
+        (:meth:`~jsbsim_wake.record.writer.RunWriter.finish`: the encounters' severity).  Raises :class:`RunFault` if the writer did not
         confirm (it failed, died or was killed); what it wrote before stays
         readable.  The writer exits on its own after confirming.
         """
@@ -315,7 +317,8 @@ class Recorder:
         try:
             self._hand_off(self._row, check=False)
             self._row = 0
-            finish = {"reason": reason, "status": {str(k): str(v) for k, v in (status or {}).items()}}
+            finish = {"reason": reason, "status": {str(k): str(v) for k, v in (status or {}).items()},
+                      "messages": list(messages or [])}
             self._write(small_frame(Frame.FINISH, json.dumps(finish).encode()), drain=True)
             confirmed = self._read_reply() == Reply.DONE
         finally:

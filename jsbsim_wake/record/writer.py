@@ -124,8 +124,29 @@ class McapRun:
         self._write_chunk(None)
         self._stream.flush()
 
-    def finish(self, reason: str, complete: bool, status: dict[str, str] | None = None) -> None:
+    def finish(self, reason: str, complete: bool, status: dict[str, str] | None = None,
+               messages: list[dict[str, Any]] | None = None) -> None:
+        """Close the file; ``messages``: the run's closing messages (the encounters' severity), each
+        ``{topic, schema_name, schema_encoding, schema_text, message_encoding, t_s, data}`` (text fields
+        as str, ``data`` the message body as str), written in a last chunk on channels made here."""
         self._write_chunk(None)
+        records, channel_ids, log_ns, offsets, schemas = bytearray(), [], [], [], {}
+        for m in messages or []:
+            key = (m["schema_name"], m["schema_encoding"])
+            if key not in schemas:
+                schemas[key] = self._file.add_schema(m["schema_name"], m["schema_encoding"],
+                                                     m["schema_text"].encode())
+            if m["topic"] not in self._channels:
+                self._channels[m["topic"]] = self._file.add_channel(m["topic"], m["message_encoding"], schemas[key])
+            channel = self._channels[m["topic"]]
+            t_ns = int(round(float(m["t_s"]) * 1e9)) + self._layout.start_time_ns
+            offsets.append(len(records))
+            records += message_record(channel, t_ns, m["data"].encode())
+            channel_ids.append(channel)
+            log_ns.append(t_ns)
+        if records:
+            self._file.write_chunk(bytes(records), np.array(channel_ids, dtype=np.uint16),
+                                   np.array(log_ns, dtype=np.uint64), np.array(offsets, dtype=np.int64))
         self._file.add_metadata(STATUS_METADATA_NAME, {
             **(status or {}),
             "reason": reason,
@@ -220,7 +241,8 @@ def serve(stdin: BinaryIO, reply_fd: int) -> int:
                 elif kind is Frame.FINISH:
                     finish = json.loads(payload)
                     run.finish(str(finish["reason"]), complete=True,
-                               status={str(k): str(v) for k, v in finish.get("status", {}).items()})
+                               status={str(k): str(v) for k, v in finish.get("status", {}).items()},
+                               messages=finish.get("messages"))
                     reply(Reply.DONE)
                     break
         served += 1

@@ -56,6 +56,7 @@ from jsbsim_wake.physics.geodesy import GeodeticPoint
 from jsbsim_wake.sim.engine import AircraftSetup, CoSimulation
 from jsbsim_wake.sim.fuel import FuelGauge
 from jsbsim_wake.sim.procedures import Procedures, load_aircraft_gains
+from jsbsim_wake.sim.severity_stage import build_run_severity
 from jsbsim_wake.sim.io_layout import pack_controls
 from jsbsim_wake.sim.live_params import LiveParameters
 from jsbsim_wake.sim.observation import N_CTRL, Observation
@@ -142,6 +143,8 @@ class StepLoop:
                                                         self.live_parameters, FuelGauge(self.sim.vehicles))
         # one start time for every sink: live and recorded messages carry the same log times
         self._start_time_utc = datetime.now(timezone.utc)
+        #: [encounter]: the follower's severity (built at the start, after the trims)
+        self.severity = None
         if options.live is not None:
             self._open_live()
         n = len(scenario.aircraft)
@@ -279,6 +282,7 @@ class StepLoop:
                        "user_controllers": json.dumps({a.name: a.controller for a in sc.aircraft
                                                        if a.controller is not None}),
                        **sysids_metadata(tel.names, self.sysids),
+                       **(self.severity.metadata() if self.severity is not None else {}),
                        **(turbulence_metadata(self.turbulence) if self.turbulence is not None
                           else {"turbulence_field": sc.atmosphere.turbulence_field.value})})
             self._recorder = Recorder.open(opts.out_path, telemetry=tel, metadata=meta, dt_s=sc.dt_s,
@@ -318,6 +322,8 @@ class StepLoop:
             # thrust and fuel flow of a settled solo state (the trim's fuel flow is stale: README, Conventions)
             self.solo = measure_solo_reference(sim)
             self.solo_reference = {name: ref.as_dict() for name, ref in self.solo.items()}
+            # [encounter]: the follower's roll authority at its trim point, and the accumulator
+            self.severity = build_run_severity(sc, self.trims, self.spans_m, sc.aircraft_dir, self.options.verbose)
         except RunFault as exc:
             self._open_outputs_safely()
             self._stop(f"trim failed: {exc.reason}", False)
@@ -510,6 +516,8 @@ class StepLoop:
             pack_controls(controls, sim.io.arrays)
             if self._stream is not None:         # ground stations see them as OFFBOARD
                 self._stream.flown_by_user(flown)
+        if self.severity is not None:
+            self.severity.update(tel.aircraft, tel.pairs)
         if self._recorder is not None:
             self._recorder.record(tel)
         if self._stream is not None:
@@ -580,7 +588,9 @@ class StepLoop:
             try:
                 self._recorder.event(t_end, LogLevel.INFO if ok else LogLevel.ERROR, f"run stopped: {reason}")
                 self._recorder.finish(reason, status={"steps": str(self.steps),
-                                                      "user_steps": json.dumps(self.user_code())})
+                                                      "user_steps": json.dumps(self.user_code())},
+                                      messages=(self.severity.messages(int(round(self._start_time_utc.timestamp() * 1e6)) * 1000)
+                                                if self.severity is not None and self.steps > 0 else None))
                 recorded = self.options.out_path
             except WakeError as exc:       # the recording failed late: say so, the run is not ok
                 reason, ok = (f"{reason}; {exc}" if not ok else str(exc)), False
@@ -604,7 +614,8 @@ class StepLoop:
             dt_s=dt, history=self.history, names=self.sim.telemetry.names, solo=getattr(self, "solo", {}),
             phase_names={n: s.phase_names for n, s in self.trailer_scripts.items()}, out_path=recorded,
             backpressure=self._recorder.backpressure if self._recorder is not None else None, live=live,
-            user_code=self.user_code(), traceback=self.traceback)
+            user_code=self.user_code(), traceback=self.traceback,
+            severity=self.severity.encounters() if self.severity is not None and self.steps > 0 else [])
 
     def user_code(self) -> dict[str, dict[str, object]]:
         """The aircraft flown by user code: name -> its scenario ``controller`` (or None) and the steps

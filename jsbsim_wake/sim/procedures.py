@@ -28,7 +28,8 @@ Placement:
   start, ``wake_age_s`` after the leader passed there.
 
 ``path_offset_m`` moves the start off the path (right, up) with the same
-velocity: the guidance has to capture the path.
+velocity: the guidance has to capture the path.  ``path_shift_m`` moves the
+path itself (right, up): a parallel path, which the aircraft starts on.
 """
 
 from __future__ import annotations
@@ -203,7 +204,10 @@ def _runway_start(frame: _Frame, runway: Runway | None, a: AircraftConfig, by_na
         sep = p.separation_m if p.separation_m is not None else p.separation_s * ground_speed
         x = lead_x - sep                     # behind it: further out on an approach, nearer the runway on a departure
         what = "separation_nm" if p.separation_m is not None else "separation_s"
-    height = ref_h + (x - ref_x) * math.tan(gamma)
+    shift_right, shift_up = p.path_shift_m
+    height = ref_h + (x - ref_x) * math.tan(gamma) + shift_up
+    ref_h += shift_up                        # a parallel path: its reference point and floor move with it
+    floor += shift_up
     if approach and height < floor + MIN_APPROACH_MARGIN_M:
         raise InputError(f"{where}.{what}: the approach would start {height - runway.elevation_m:.0f} m above "
                          f"the threshold, below the decision height ({runway.decision_height_m:g} m) + "
@@ -212,8 +216,8 @@ def _runway_start(frame: _Frame, runway: Runway | None, a: AircraftConfig, by_na
         raise InputError(f"{where}.{what}: the departure would start {x:.0f} m past the threshold, "
                          f"{max(height - runway.elevation_m, 0.0):.0f} m up: still on the runway or below "
                          f"{MIN_DEPARTURE_HEIGHT_M:g} m (its climb path starts {runway.liftoff_m:g} m past it)")
-    ref = thr[:2] + ref_x * u
-    horizontal = thr[:2] + x * u + p.path_offset_m[0] * right
+    ref = thr[:2] + ref_x * u + shift_right * right
+    horizontal = thr[:2] + x * u + (shift_right + p.path_offset_m[0]) * right
     ned = frame.ned_at(horizontal[0], horizontal[1], height + p.path_offset_m[1])
     target = TrimTarget(v, track_rad=frame.course_at(ned, course), flight_path_rad=gamma)
     mode = GuidanceMode.LINE if approach else GuidanceMode.CLIMB
@@ -247,7 +251,9 @@ def _crossing_start(frame: _Frame, a: AircraftConfig, lead: AircraftConfig, star
     u = np.array([math.cos(course), math.sin(course)])
     right = np.array([-u[1], u[0]])
     v = _airspeed(a, by_name)
-    height = h_lead - c.below_m
+    shift_right, shift_up = a.procedure.path_shift_m
+    crossing_point = crossing_point + shift_right * right
+    height = h_lead - c.below_m + shift_up
     ned0 = frame.ned_at(crossing_point[0], crossing_point[1], height)
     speed = _ground_speed(v, frame.course_at(ned0, course), 0.0, wind, where)
     horizontal = crossing_point - speed * c.time_to_cross_s * u + a.procedure.path_offset_m[0] * right

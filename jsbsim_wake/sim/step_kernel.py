@@ -21,7 +21,7 @@ from enum import IntEnum
 
 from numba import njit
 
-from jsbsim_wake.control.guidance import guidance_step
+from jsbsim_wake.control.guidance import guidance_step, path_stations
 from jsbsim_wake.control.kernel import autopilot_step
 from jsbsim_wake.control.layout import CMD, RoleCode
 from jsbsim_wake.control.pack import Pilot
@@ -74,6 +74,7 @@ def control_stage(t_s: float, dt_s: float, rows, script: ScriptArrays, pilot: Pi
             flags |= SENSE.PHASE_CHANGED
     autopilot_step(rows, pilot, dt_s)
     guidance_step(rows, pilot, dt_s)
+    path_stations(rows, pilot)
     return flags
 
 

@@ -37,6 +37,8 @@ class RunSummary:
     #: "controller_steps": steps its controller flew, "caller_steps": steps the caller flew (Session.step)}
     user_code: dict[str, dict[str, object]] = field(default_factory=dict)
     traceback: str | None = None        #: of the exception that stopped the run (a controller's), if any
+    #: ``[encounter]``: the follower's severity figures, one per generator (metrics.severity.EncounterSeverity)
+    severity: list = field(default_factory=list)
 
     def _value(self, x: float, fmt: str, unit: str) -> str:
         if math.isfinite(x):
@@ -59,6 +61,10 @@ class RunSummary:
         if self.phases:
             lines.append("per phase (thrust and fuel flow: change of the mean against solo)")
             lines += ["  " + line for line in format_table(self.phases)]
+        if self.severity:
+            from jsbsim_wake.record.severity import text_lines
+            lines.append("severity (the encounter's figures; thresholds in the README, \"Severity figures\")")
+            lines += ["  " + line for line in text_lines(self.severity)]
         if self.out_path is not None:
             lines.append(f"recorded        {self.out_path}")
         if self.backpressure is not None:
@@ -102,7 +108,7 @@ def summarise(*, scenario: str, reason: str, ok: bool, wall_time_s: float, dt_s:
               phase_names: Mapping[str, Sequence[str]], out_path: Path | None,
               backpressure: BackPressure | None = None, live: object | None = None,
               user_code: Mapping[str, Mapping[str, object]] | None = None,
-              traceback: str | None = None) -> RunSummary:
+              traceback: str | None = None, severity: list | None = None) -> RunSummary:
     """The :class:`RunSummary` of a run whose steps are in ``history`` (one entry per step)."""
     phases = {name: phase_table(history.series(i), solo.get(name), phase_names.get(name, ()), dt_s)
               for i, name in enumerate(names)} if history.n else {}
@@ -114,7 +120,8 @@ def summarise(*, scenario: str, reason: str, ok: bool, wall_time_s: float, dt_s:
         peak_wake_wind_mps=_finite_max([r.peak_wind_mps for r in rows]),
         peak_p_eff_rad_s=_finite_max([r.peak_p_eff_rad_s for r in rows]),
         phases=phases, out_path=out_path, backpressure=backpressure, live=live,
-        user_code={k: dict(v) for k, v in (user_code or {}).items()}, traceback=traceback)
+        user_code={k: dict(v) for k, v in (user_code or {}).items()}, traceback=traceback,
+        severity=list(severity or []))
 
 
 __all__ = ["RunSummary", "summarise"]
