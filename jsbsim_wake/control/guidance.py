@@ -217,8 +217,8 @@ def path_stations(rows: np.ndarray, pilot: Pilot) -> None:
     the deviation from the path (cross track and height, the along-track part zero), and
     ``h + (REL_Z - CMD_Z)`` the path's height, the undisturbed reference of the severity
     figures.  The path's cross-track axis is taken as the leader frame's y (the courses are
-    the same on an approach and a departure; a crossing's trailer has no such station and
-    keeps its start offset's x, y).
+    the same on an approach and a departure); across the leader's track (a crossing) the
+    station is the height alone (x, y the aircraft's own).
     """
     path = pilot.guidance.path
     for i in range(rows.shape[0]):
@@ -228,9 +228,9 @@ def path_stations(rows: np.ndarray, pilot: Pilot) -> None:
         rows[i, AC.CMD_Z_M] = rows[i, AC.REL_Z_M] + height
         # the cross track along the leader frame's y where the path runs along the leader's heading
         # (to its crab angle in a crosswind, a few degrees)
-        if math.cos(path[i, PATH.COURSE_RAD] - rows[pilot.leader_index[i], AC.PSI_RAD]) > 0.9:
-            rows[i, AC.CMD_X_M] = rows[i, AC.REL_X_M]
-            rows[i, AC.CMD_Y_M] = rows[i, AC.REL_Y_M] - cross
+        rows[i, AC.CMD_X_M] = rows[i, AC.REL_X_M]
+        along = math.cos(path[i, PATH.COURSE_RAD] - rows[pilot.leader_index[i], AC.PSI_RAD]) > 0.9
+        rows[i, AC.CMD_Y_M] = rows[i, AC.REL_Y_M] - cross if along else rows[i, AC.REL_Y_M]
 
 
 @njit(cache=True)

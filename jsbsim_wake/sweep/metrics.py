@@ -23,6 +23,11 @@ Kinds (units in the name):
 ``peak_p_eff_rad_s``        max |p_eff| (the air's effective roll rate), rad/s
 ``max_abs_roll_rad``        max |phi|, rad
 ``mean_abs_aileron``        mean |aileron command| (normalised, -1..1)
+``peak_rcr``, ``peak_bank_rad``, ``peak_roll_rate_rad_s``, ``altitude_loss_m``,
+``peak_delta_n_z``, ``time_in_encounter_s``
+                            the run's severity figure of its ``[encounter]`` follower
+                            (:mod:`jsbsim_wake.metrics.severity`; whole run, no window;
+                            NaN without ``[encounter]``)
 ``mean``, ``mean_abs``, ``max_abs``, ``min``, ``max``, ``rms``, ``std``
                             that statistic of any telemetry ``column`` (the lower-case
                             name of a :class:`~jsbsim_wake.telemetry.AC` member,
@@ -36,7 +41,7 @@ in a settled solo state, the first step after the trim flown with the wake off
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from enum import Enum
 
 import numpy as np
@@ -63,6 +68,16 @@ class MetricKind(str, Enum):
     MAX = "max"
     RMS = "rms"
     STD = "std"
+    PEAK_RCR = "peak_rcr"
+    PEAK_BANK_RAD = "peak_bank_rad"
+    PEAK_ROLL_RATE_RAD_S = "peak_roll_rate_rad_s"
+    ALTITUDE_LOSS_M = "altitude_loss_m"
+    PEAK_DELTA_N_Z = "peak_delta_n_z"
+    TIME_IN_ENCOUNTER_S = "time_in_encounter_s"
+
+    @property
+    def is_severity(self) -> bool:
+        return self.value in SEVERITY_KINDS
 
     @property
     def needs_trailer(self) -> bool:
@@ -76,6 +91,10 @@ class MetricKind(str, Enum):
     def needs_column(self) -> bool:
         return self in _STAT_KINDS
 
+
+#: the severity kinds: each is the SeverityFigures field of its name
+SEVERITY_KINDS = ("peak_rcr", "peak_bank_rad", "peak_roll_rate_rad_s", "altitude_loss_m", "peak_delta_n_z",
+                  "time_in_encounter_s")
 
 _POSITION_KINDS = (MetricKind.STATION_KEEPING_RMS_M, MetricKind.MAX_POSITION_ERROR_M,
                    MetricKind.FRACTION_OUTSIDE, MetricKind.EXCEEDS)
@@ -126,6 +145,8 @@ class Samples:
     phase_names: dict[str, tuple[str, ...]]
     solo: dict[str, SoloReference]
     dt_s: float
+    #: the run's severity figures by follower (metrics.severity.SeverityFigures; empty without [encounter])
+    severity: dict = field(default_factory=dict)
 
 
 def _window(spec: MetricSpec, s: Samples, i: int) -> np.ndarray:
@@ -166,6 +187,9 @@ def evaluate(spec: MetricSpec, s: Samples) -> float:
     if not mask.any():
         return math.nan
     kind = spec.kind
+    if kind.is_severity:
+        figures = s.severity.get(spec.aircraft)
+        return math.nan if figures is None else float(getattr(figures, kind.value))
     series = s.history.series(i)
     if kind is MetricKind.STATION_KEEPING_RMS_M:
         return window_stats(series, mask, None, s.dt_s).position_rms_m

@@ -146,7 +146,8 @@ def _simulate(run: RunSpec, job: DynamicRun, metrics: tuple[MetricSpec, ...],
     summary = runner.run()
     samples = Samples(runner.history, tuple(runner.sim.telemetry.names),
                       {n: tuple(s.phase_names) for n, s in runner.trailer_scripts.items()},
-                      dict(getattr(runner, "solo", {})), scenario.dt_s)
+                      dict(getattr(runner, "solo", {})), scenario.dt_s,
+                      {e.follower: e.figures for e in summary.severity})
     row.update({m.name: evaluate(m, samples) for m in metrics})
     row["sim_time_s"] = summary.sim_time_s
     if summary.ok:
