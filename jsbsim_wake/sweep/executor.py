@@ -275,6 +275,9 @@ def run_sweep(spec: SweepSpec, options: ExecOptions) -> SweepResult:
     try:             # the workers stop meanwhile
         columns = table_columns(spec, runs, journal.read())
         files = write_tables(columns, out_dir)
+        if spec.metrics:                 # dynamic sweeps: the encounter statistics, when it is one
+            from jsbsim_wake.sweep.encounter_stats import write_encounter_statistics
+            files += write_encounter_statistics(spec, columns, out_dir)
         if spec.plots:
             from jsbsim_wake.sweep.plot import write_heatmaps
             files += write_heatmaps(spec, columns, out_dir)
