@@ -1,0 +1,83 @@
+"""The bundled encounter scenarios, flown for a few seconds with real JSBSim (CI: short durations).
+
+Each one trims (the configurations of README "Approach and departure"), flies
+its built-in path guidance, and reports the follower's severity figures in
+the summary and on the recorded topic; the recorded figures are those
+recomputed from the recorded states.  The generator's circulation is the
+weight's: Gamma0 = M g / (rho V b0) within 3 %.
+"""
+
+from __future__ import annotations
+
+import json
+import math
+
+import numpy as np
+import pytest
+from jsonschema import Draft202012Validator
+
+import jsbsim_wake as jw
+from jsbsim_wake.jsbsim_io.properties import P
+from jsbsim_wake.record.reader import load_run
+from jsbsim_wake.record.severity import read_severity_messages, recompute_severity, schema_text
+from jsbsim_wake.telemetry import AC
+
+G0 = 9.80665
+
+
+@pytest.mark.parametrize("name,follower,duration_s", [("approach-encounter", "follower", 4.0),
+                                                       ("departure-encounter", "follower", 4.0),
+                                                       ("cruise-crossing", "crosser", 4.0)])
+def test_scenario_runs_and_reports_severity(name, follower, duration_s, tmp_path) -> None:
+    out = tmp_path / f"{name}.mcap"
+    with jw.Session(name, out=out, duration_s=duration_s) as s:
+        s.reset()
+        while not s.done:
+            s.step()
+        assert s.ok, s.reason
+        summary = s._loop.summary
+    assert [e.follower for e in summary.severity] == [follower]
+    live = summary.severity[0]
+    run = load_run(out)
+    messages = read_severity_messages(out)
+    assert len(messages) == 1
+    Draft202012Validator(json.loads(schema_text())).validate(messages[0])
+    [again] = [e for e in recompute_severity(run, followers=[follower]) if e.generator == live.generator]
+    # the live figures sample every step, the recording every step too (default rate): the same numbers
+    for field in ("peak_rcr", "peak_bank_rad", "peak_roll_rate_rad_s", "peak_delta_n_z", "altitude_loss_m"):
+        assert getattr(again.figures, field) == pytest.approx(getattr(live.figures, field), rel=1e-9, abs=1e-12)
+
+
+def test_generator_circulation_is_the_weight_over_rho_v_b0() -> None:
+    with jw.Session("approach-encounter", duration_s=1.0) as s:
+        s.reset()
+        s.step()
+        loop = s._loop
+        i = loop.sim.telemetry.names.index("heavy")
+        row = loop.sim.telemetry.aircraft[i]
+        v = loop.sim.vehicles[i]
+        mass_kg = v.fdm[P.WEIGHT_LBF.name] * 0.45359237      # inertia/weight-lbs: the mass in lb
+        b0 = v.geometry.effective_span_m
+        expected = mass_kg * G0 / (row[AC.RHO_KG_M3] * row[AC.VTAS_MPS] * b0)
+        assert 240_000 < mass_kg < 260_000          # the scenario's 250 t
+        assert row[AC.GAMMA_M2_S] == pytest.approx(expected, rel=0.03)
+
+
+def test_follower_rolls_the_way_the_vortex_pushes() -> None:
+    with jw.Session("approach-encounter", duration_s=15.0) as s:
+        s.reset()
+        loop = s._loop
+        i = loop.sim.telemetry.names.index("follower")
+        p_eff, p = [], []
+        while not s.done:
+            s.step()
+            p_eff.append(loop.sim.telemetry.aircraft[i, AC.P_EFF_RAD_S])
+            p.append(loop.sim.telemetry.aircraft[i, AC.P_RAD_S])
+        assert s.ok, s.reason
+    p_eff, p = np.array(p_eff), np.array(p)
+    # the vortex's rolling moment is -L_p p_eff (L_p < 0): the same sign as p_eff; in the first
+    # second of a strong encounter, before the autopilot's aileron catches up, the roll follows it
+    k = np.argmax(np.abs(p_eff) > 0.5 * np.abs(p_eff).max())
+    window = slice(k, k + 120)
+    assert np.abs(p_eff).max() > 0.01
+    assert np.sign(np.mean(p[window])) == np.sign(np.mean(p_eff[window]))
