@@ -10,7 +10,7 @@ import pytest
 
 from jsbsim_wake.errors import InputError
 from jsbsim_wake.metrics.roll_control import RollAuthority
-from jsbsim_wake.metrics.severity import (G0_MPS2, ReferenceMode, SeverityAccumulator, SeverityThresholds,
+from jsbsim_wake.metrics.severity import (G0_MPS2, EncounterStates, ReferenceMode, SeverityAccumulator, SeverityThresholds,
                                           exceedances, load_factor_z, pair_figures, severity_figures, wrap_pi)
 from jsbsim_wake.telemetry import AC, PAIR
 
@@ -46,8 +46,8 @@ def test_load_factor_of_a_steady_turn_is_one_over_cos_bank() -> None:
     v2 = np.tile([150.0, 0.0, 0.0], (n, 1))
     n_z2 = load_factor_z(t2, v2, np.zeros(n), np.full(n, 0.12), np.zeros(n))
     np.testing.assert_allclose(n_z2[1:], math.cos(0.12), rtol=1e-15)
-    f = severity_figures(t2, np.zeros(n), np.full(n, 0.12), np.zeros(n), np.zeros(n), v2, np.zeros(n),
-                         np.zeros(n), np.full(n, 150.0), AUTHORITY, ALL, DT_S)
+    f = severity_figures(EncounterStates(t2, np.zeros(n), np.full(n, 0.12), np.zeros(n), np.zeros(n), v2, np.zeros(n),
+                         np.zeros(n), np.full(n, 150.0)), AUTHORITY, ALL, DT_S)
     assert f.peak_delta_n_z == 0.0
 
 
@@ -56,8 +56,8 @@ def test_pull_up_of_half_a_g() -> None:
     n = 240
     t = np.arange(n) * DT_S
     v = np.stack((np.full(n, 150.0), np.zeros(n), -0.45 * G0_MPS2 * t), axis=-1)
-    f = severity_figures(t, np.zeros(n), np.zeros(n), np.zeros(n), np.zeros(n), v, np.zeros(n), np.zeros(n),
-                         np.full(n, 150.0), AUTHORITY, ALL, DT_S)
+    f = severity_figures(EncounterStates(t, np.zeros(n), np.zeros(n), np.zeros(n), np.zeros(n), v, np.zeros(n), np.zeros(n),
+                         np.full(n, 150.0)), AUTHORITY, ALL, DT_S)
     assert f.peak_delta_n_z == pytest.approx(0.45, rel=1e-12)
     np.testing.assert_allclose(load_factor_z(t, v, np.zeros(n), np.zeros(n), np.zeros(n))[1:], 1.45, rtol=1e-12)
     assert exceedances(f, ALL)["delta_n_z"] is False
@@ -72,7 +72,7 @@ def test_bank_roll_rate_altitude_rcr_and_encounter_time_known_answers() -> None:
     h = 7620.0 - 3.0 * np.exp(-((t - 6.0) / 0.5) ** 2)       # 3 m below the path at 6 s
     p_eff = np.where((t >= 2.0) & (t < 4.0), 0.4, 0.0)         # 2 s of a steady vortex roll rate
     v = np.tile([149.19, 0.0, 0.0], (n, 1))
-    f = severity_figures(t, phi, np.zeros(n), np.zeros(n), p, v, h, p_eff, np.full(n, 149.19), AUTHORITY,
+    f = severity_figures(EncounterStates(t, phi, np.zeros(n), np.zeros(n), p, v, h, p_eff, np.full(n, 149.19)), AUTHORITY,
                          ALL, DT_S, reference_height_m=7620.0)
     assert f.peak_bank_rad == pytest.approx(0.6, rel=1e-6) and f.t_peak_bank_s == pytest.approx(2.5, abs=DT_S)
     assert f.peak_roll_rate_rad_s == pytest.approx(0.6 * 2 * math.pi / 10.0, rel=1e-3)
@@ -88,11 +88,11 @@ def test_bank_roll_rate_altitude_rcr_and_encounter_time_known_answers() -> None:
     flags = exceedances(f, SeverityThresholds(roll_rate_rad_s=0.3, settle_s=0.0))
     assert flags == {"bank": False, "rcr": True, "delta_n_z": False, "roll_rate": True, "altitude_loss": None}
     # always above the path: no loss, and no time for it
-    g = severity_figures(t, phi, np.zeros(n), np.zeros(n), p, v, h + 10.0, p_eff, np.full(n, 149.19), AUTHORITY,
+    g = severity_figures(EncounterStates(t, phi, np.zeros(n), np.zeros(n), p, v, h + 10.0, p_eff, np.full(n, 149.19)), AUTHORITY,
                          ALL, DT_S, reference_height_m=7620.0)
     assert g.altitude_loss_m == 0.0 and math.isnan(g.t_altitude_loss_s)
     # no reference: undefined, and so is its flag
-    u = severity_figures(t, phi, np.zeros(n), np.zeros(n), p, v, h, p_eff, np.full(n, 149.19), AUTHORITY,
+    u = severity_figures(EncounterStates(t, phi, np.zeros(n), np.zeros(n), p, v, h, p_eff, np.full(n, 149.19)), AUTHORITY,
                          SeverityThresholds(altitude_loss_m=1.0, settle_s=0.0), DT_S)
     assert math.isnan(u.altitude_loss_m)
     assert exceedances(u, SeverityThresholds(altitude_loss_m=1.0, settle_s=0.0))["altitude_loss"] is None
@@ -102,8 +102,8 @@ def test_bank_wraps_at_pi() -> None:
     assert wrap_pi(3.2) == pytest.approx(3.2 - 2 * math.pi)
     assert wrap_pi(-math.pi) == pytest.approx(-math.pi)
     n = 3
-    f = severity_figures(np.arange(n) * DT_S, np.array([0.1, 3.2, -3.0]), np.zeros(n), np.zeros(n), np.zeros(n),
-                         np.zeros((n, 3)), np.zeros(n), np.zeros(n), np.ones(n), AUTHORITY, ALL, DT_S)
+    f = severity_figures(EncounterStates(np.arange(n) * DT_S, np.array([0.1, 3.2, -3.0]), np.zeros(n), np.zeros(n), np.zeros(n),
+                         np.zeros((n, 3)), np.zeros(n), np.zeros(n), np.ones(n)), AUTHORITY, ALL, DT_S)
     assert f.peak_bank_rad == pytest.approx(2 * math.pi - 3.2)
 
 
@@ -126,11 +126,11 @@ def test_the_first_second_is_not_counted() -> None:
     v[5:] += [0.0, 0.0, 2.0]                 # a 2 m/s step in v_down at 5 steps: 24 g for one sample
     d = np.where(t < 0.5, 1.0, 20.0)
     args = (t, phi, np.zeros(n), np.zeros(n), np.zeros(n), v, np.zeros(n), np.zeros(n), np.full(n, 150.0), AUTHORITY)
-    f = severity_figures(*args, SeverityThresholds(), DT_S)
+    f = severity_figures(EncounterStates(*args[:9]), args[9], SeverityThresholds(), DT_S)
     assert f.peak_bank_rad == pytest.approx(0.01) and f.peak_delta_n_z == 0.0
     assert f.samples == n - 120 and f.start_s == pytest.approx(1.0) and f.end_s == pytest.approx(t[-1])
     assert pair_figures(t, d, 9.0, SeverityThresholds(), DT_S).min_distance_m == 20.0
-    f0 = severity_figures(*args, ALL, DT_S)
+    f0 = severity_figures(EncounterStates(*args[:9]), args[9], ALL, DT_S)
     assert f0.peak_bank_rad == pytest.approx(0.3)
     assert f0.peak_delta_n_z == pytest.approx(2.0 / DT_S / G0_MPS2 * math.cos(0.3))
     assert f0.samples == n
@@ -188,10 +188,10 @@ def test_accumulator_equals_the_batch(reference: ReferenceMode) -> None:
             acc.update(rows, pairs)
     live = acc.figures()["wing"]
     if reference is ReferenceMode.PATH:
-        batch = severity_figures(t, phi, theta, psi, p, v, h, p_eff, vtas, AUTHORITY, thresholds, DT_S,
+        batch = severity_figures(EncounterStates(t, phi, theta, psi, p, v, h, p_eff, vtas), AUTHORITY, thresholds, DT_S,
                                  reference_height_m=h_path, phi_ref_rad=0.1, p_ref_rad_s=p * 0.5, n_z_ref=n_z_ref)
     else:
-        batch = severity_figures(t, phi, theta, psi, p, v, h, p_eff, vtas, AUTHORITY, thresholds, DT_S,
+        batch = severity_figures(EncounterStates(t, phi, theta, psi, p, v, h, p_eff, vtas), AUTHORITY, thresholds, DT_S,
                                  reference_height_m=h + (rel_z - cmd_z))
     for f in fields(live):
         a, b = getattr(live, f.name), float(getattr(batch, f.name))
@@ -209,11 +209,11 @@ def test_batch_broadcasts_over_encounters() -> None:
     one, two = _synthetic(500, seed=1), _synthetic(500, seed=2)
     stacked = [np.stack((a, b)) for a, b in zip(one, two)]
     t, phi, theta, psi, p, v, h, rel_z, cmd_z, p_eff, vtas, _ = stacked
-    both = severity_figures(t[0], phi, theta, psi, p, v, h, p_eff, vtas, AUTHORITY, SeverityThresholds(), DT_S,
+    both = severity_figures(EncounterStates(t[0], phi, theta, psi, p, v, h, p_eff, vtas), AUTHORITY, SeverityThresholds(), DT_S,
                             reference_height_m=h + (rel_z - cmd_z))
     for k, s in enumerate((one, two)):
         t1, phi1, th1, ps1, p1, v1, h1, rz1, cz1, pe1, va1, _ = s
-        single = severity_figures(t1, phi1, th1, ps1, p1, v1, h1, pe1, va1, AUTHORITY, SeverityThresholds(), DT_S,
+        single = severity_figures(EncounterStates(t1, phi1, th1, ps1, p1, v1, h1, pe1, va1), AUTHORITY, SeverityThresholds(), DT_S,
                                   reference_height_m=h1 + (rz1 - cz1))
         for f in fields(single):
             assert np.asarray(getattr(both, f.name))[k] == pytest.approx(float(getattr(single, f.name)), nan_ok=True)

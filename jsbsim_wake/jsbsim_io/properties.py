@@ -117,7 +117,7 @@ class Prop:
         return value * self.unit.si_per_unit
 
     def from_si(self, value_si: float) -> float:
-        """Convert an SI value to this property's JSBSim unit."""
+        """Convert an SI value to this property's JSBSim unit (set-up writes: the roll-authority trim)."""
         return value_si / self.unit.si_per_unit
 
 

@@ -48,7 +48,7 @@ from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, fields
 from enum import Enum, IntEnum
 from pathlib import Path
-from typing import Any
+from typing import Any, NamedTuple
 
 import numpy as np
 from numba import njit
@@ -272,13 +272,27 @@ def _first_peak(x: np.ndarray, t: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     return np.where(none, np.nan, peak), np.where(none, np.nan, when)
 
 
-def severity_figures(t_s: Any, phi_rad: Any, theta_rad: Any, psi_rad: Any, p_rad_s: Any, v_ned_mps: Any,
-                     height_m: Any, p_eff_rad_s: Any, airspeed_mps: Any, authority: RollAuthority,
+class EncounterStates(NamedTuple):
+    """A follower's states over an encounter (last axis = time, n samples), the input of
+    :func:`severity_figures`: every field (..., n) but ``v_ned_mps`` (..., n, 3)."""
+
+    t_s: Any
+    phi_rad: Any
+    theta_rad: Any
+    psi_rad: Any
+    p_rad_s: Any
+    v_ned_mps: Any
+    height_m: Any
+    p_eff_rad_s: Any
+    airspeed_mps: Any
+
+
+def severity_figures(states: EncounterStates, authority: RollAuthority,
                      thresholds: SeverityThresholds, sample_dt_s: float, *, reference_height_m: Any = None,
                      phi_ref_rad: Any = 0.0, p_ref_rad_s: Any = 0.0, n_z_ref: Any = None) -> SeverityFigures:
     """The figures of the module docstring over a time series (last axis = time, n samples).
 
-    Shapes: every series (..., n) and ``v_ned_mps`` (..., n, 3), broadcast over the
+    Shapes: every series of ``states`` (..., n) and ``v_ned_mps`` (..., n, 3), broadcast over the
     leading axes (a batch of encounters); ``reference_height_m``, ``phi_ref_rad``,
     ``p_ref_rad_s`` and ``n_z_ref`` broadcast against the series (scalars allowed).  t_s s; angles rad;
     p and p_eff (the wake's effective roll rate) rad/s; v ground velocity NED, m/s;
@@ -288,6 +302,7 @@ def severity_figures(t_s: Any, phi_rad: Any, theta_rad: Any, psi_rad: Any, p_rad
     ``thresholds.settle_s`` after the first are not counted (they still feed the
     load factor's difference).
     """
+    t_s, phi_rad, theta_rad, psi_rad, p_rad_s, v_ned_mps, height_m, p_eff_rad_s, airspeed_mps = states
     lead = np.broadcast_shapes(np.shape(t_s), np.shape(phi_rad), np.shape(p_rad_s), np.shape(height_m),
                                np.shape(p_eff_rad_s), np.shape(airspeed_mps), np.shape(theta_rad),
                                np.shape(psi_rad), np.shape(v_ned_mps)[:-1])
@@ -700,6 +715,6 @@ class SeverityAccumulator:
                 for (f, g), pair in pairs.items()]
 
 
-__all__ = ["EncounterSeverity", "G0_MPS2", "PairFigures", "ReferenceMode", "SeverityAccumulator", "SeverityFigures",
+__all__ = ["EncounterSeverity", "EncounterStates", "G0_MPS2", "PairFigures", "ReferenceMode", "SeverityAccumulator", "SeverityFigures",
            "SeverityThresholds", "exceedances", "load_factor_z", "pair_figures", "severity_figures",
            "severity_step", "wrap_pi"]

@@ -35,7 +35,7 @@ from mcap.reader import make_reader
 
 from jsbsim_wake.errors import InputError
 from jsbsim_wake.metrics.roll_control import RollAuthority
-from jsbsim_wake.metrics.severity import (EncounterSeverity, PairFigures, ReferenceMode, SeverityFigures,
+from jsbsim_wake.metrics.severity import (EncounterSeverity, EncounterStates, PairFigures, ReferenceMode, SeverityFigures,
                                           SeverityThresholds, load_factor_z, pair_figures, severity_figures)
 from jsbsim_wake.record.reader import Run
 from jsbsim_wake.record.topics import AircraftTopic, generator_column
@@ -193,8 +193,9 @@ def recompute_severity(run: Run, *, authorities: Mapping[str, RollAuthority] | N
             raise InputError(f"{run.path}: no span recorded for {name!r}")
         s = FollowerSeries(run, name)
         mode, kwargs = _reference(run, s, reference)
-        figures = severity_figures(s.t_s, s.phi_rad, s.theta_rad, s.psi_rad, s.p_rad_s, s.v_ned_mps, s.height_m,
-                                   s.p_eff_rad_s, s.airspeed_mps, authority, thresholds, dt, **kwargs)
+        states = EncounterStates(s.t_s, s.phi_rad, s.theta_rad, s.psi_rad, s.p_rad_s, s.v_ned_mps, s.height_m,
+                                 s.p_eff_rad_s, s.airspeed_mps)
+        figures = severity_figures(states, authority, thresholds, dt, **kwargs)
         figures = SeverityFigures(**figures.as_dict())
         for generator in run.names:
             if generator == name:

@@ -61,7 +61,12 @@ class Runner:
     @property
     def solo(self):
         """Every aircraft's solo reference, by name (after the trim)."""
-        return getattr(self.loop, "solo", {})
+        return self.loop.solo
+
+    @property
+    def solo_history(self):
+        """The solo run's full-rate history once flown (:mod:`jsbsim_wake.sim.solo`), else None."""
+        return self.loop.solo_history
 
     def run(self, progress: Callable[[float, float], None] | None = None) -> RunSummary:
         """Fly to the end; ``progress(t_s, duration_s)`` is called every few steps."""
