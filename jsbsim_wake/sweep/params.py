@@ -27,6 +27,10 @@ Shortcuts (dynamic)
     ``coupling.<key>``.
 ``turbulence``, ``turbulence_severity``, ``turbulence_wind_20ft_mps``
     ``atmosphere.<key>``;  ``turbulence_seed`` is ``atmosphere.seed``.
+``generator_type``, ``follower_type``
+    a bundled model in its approach configuration (``jsbsim_wake.tuning.models.BUNDLED``:
+    model, airspeed, flaps, gear, mass; README "Wake encounters"): the scenario's
+    ``[encounter]`` generator (default its leader) or follower becomes that aircraft.
 ``duration_s`` (number > 0) and ``wake_coupling`` (true/false) are options of
 the run rather than of the scenario.
 
@@ -176,8 +180,47 @@ def _table_key(section: str, key: str) -> Callable[[dict[str, Any], Any, str], N
     return apply
 
 
+def _encounter_aircraft(doc: dict[str, Any], which: str, where: str) -> dict[str, Any]:
+    encounter = doc.get("encounter")
+    if not isinstance(encounter, dict) or "follower" not in encounter:
+        raise InputError(f"{where}: the base scenario has no [encounter] follower")
+    name = encounter.get(which) if which == "follower" else encounter.get("generator")
+    aircraft = [a for a in doc.get("aircraft", []) if isinstance(a, dict)]
+    if name is None:            # the generator defaults to the follower's leader
+        follower = [a for a in aircraft if a.get("name") == encounter["follower"]]
+        name = follower[0].get("leader") if follower else None
+    for a in aircraft:
+        if a.get("name") == name:
+            return a
+    raise InputError(f"{where}: no aircraft {name!r} (the [encounter] {which}) in the base scenario")
+
+
+def _aircraft_type(which: str) -> Callable[[dict[str, Any], Any, str], None]:
+    def apply(doc: dict[str, Any], value: Any, where: str) -> None:
+        from jsbsim_wake.tuning.models import BUNDLED     # imported here: static sweeps do without it
+
+        if value not in BUNDLED:
+            raise InputError(f"{where}: {value!r} is not a bundled model with an approach configuration "
+                             f"(one of {', '.join(sorted(BUNDLED))})")
+        a = _encounter_aircraft(doc, which, where)
+        condition = BUNDLED[value].approach
+        cfg = condition.configuration
+        a.update(model=value, airspeed_mps=round(condition.airspeed_mps, 6), flaps=cfg.flaps, gear=cfg.gear.value)
+        if cfg.mass_kg is None:
+            a.pop("mass_kg", None)
+        else:
+            a["mass_kg"] = cfg.mass_kg
+        a.pop("gains", None)         # the model's own approach gains
+    return apply
+
+
+_TYPE_SHORTCUTS = {"generator_type": "generator", "follower_type": "follower"}
+
+
 def shortcut(name: str) -> Callable[[dict[str, Any], Any, str], None] | None:
     """The editor of a named dynamic shortcut, or None when ``name`` is not one."""
+    if name in _TYPE_SHORTCUTS:
+        return _aircraft_type(_TYPE_SHORTCUTS[name])
     m = _TRAILER_SHORTCUT.match(name)
     if m:
         return _trailer_offset("xyz".index(m.group(1)), m.group(2))

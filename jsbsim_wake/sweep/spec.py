@@ -25,6 +25,7 @@ A sweep file names what to vary and what to measure::
     # or  [random]   count = 100, seed = 1, [random.draw] name = { uniform = [lo, hi] }
     #                | { normal = [mean, sd] } | { integers = [lo, hi] } (lo <= n < hi)
     #                | { choice = [a, b, ...] }
+    # or  [grid] with [random]: the random draws at every grid point (the same draws at each)
 
     [[metrics]]                   # dynamic: see jsbsim_wake.sweep.metrics
     kind = "thrust_change_pct"
@@ -298,8 +299,13 @@ def _random(obj: Any, path: str) -> list[list[tuple[str, Any, str]]]:
 
 def _design(d: dict[str, Any]) -> list[list[tuple[str, Any, str]]]:
     given = [k for k in ("grid", "cases", "random") if k in d]
+    if given == ["grid", "random"]:
+        # the same draws at every grid point (common random numbers: two grid points differ by
+        # their grid values alone, not by their draws); grid points vary slowest
+        draws = _random(d["random"], "random")
+        return [point + draw for point in _grid(d["grid"], "grid") for draw in draws]
     if len(given) != 1:
-        raise InputError("design: give exactly one of [grid], [[cases]] and [random]"
+        raise InputError("design: give exactly one of [grid], [[cases]] and [random], or [grid] with [random]"
                          + (f" (got {', '.join(given)})" if given else ""))
     key = given[0]
     return {"grid": _grid, "cases": _cases, "random": _random}[key](d[key], key)
