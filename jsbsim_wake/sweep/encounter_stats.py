@@ -50,9 +50,12 @@ def _thresholds(t: SeverityThresholds) -> dict[str, float]:
 
 
 def encounter_statistics(columns: Mapping[str, Sequence[Any]], separation: str, figures: Mapping[str, str],
-                         thresholds: SeverityThresholds = SeverityThresholds()) -> list[dict[str, Any]]:
-    """One row per separation value (ascending): ``separation``, ``runs``, and per metric column
-    ``<name>_p50/_p95/_p99`` and, where it has a threshold, ``<name>_p_exceed`` and ``<name>_p_exceed_se``.
+                         thresholds: SeverityThresholds = SeverityThresholds(),
+                         by: Sequence[str] = ()) -> list[dict[str, Any]]:
+    """One row per separation value (ascending) within each group of the ``by`` columns (e.g. the
+    aircraft types of a pairwise sweep; first-seen order): the ``by`` values, ``separation``, ``runs``,
+    and per metric column ``<name>_p50/_p95/_p99`` and, where it has a threshold, ``<name>_p_exceed``
+    and ``<name>_p_exceed_se``.
 
     ``figures``: metric column name -> its severity kind.  Only completed runs count.
     """
@@ -60,10 +63,16 @@ def encounter_statistics(columns: Mapping[str, Sequence[Any]], separation: str, 
     sep = np.asarray(columns[separation], dtype=float)
     ok = status == "completed"
     limits = _thresholds(thresholds)
+    keys = [np.asarray(columns[b], dtype=object) for b in by]
+    groups = list(dict.fromkeys(zip(*(k[ok].tolist() for k in keys)))) if by else [()]
     rows = []
-    for s in sorted(set(sep[ok].tolist())):
+    for group, s in ((g, s) for g in groups for s in sorted(set(sep[ok].tolist()))):
         mask = ok & (sep == s)
-        row: dict[str, Any] = {"separation": s, "runs": int(mask.sum())}
+        for k, value in zip(keys, group):
+            mask &= k == value
+        if not mask.any():
+            continue
+        row: dict[str, Any] = {**dict(zip(by, group)), "separation": s, "runs": int(mask.sum())}
         for name, kind in figures.items():
             x = np.asarray(columns[name], dtype=float)[mask]
             x = x[np.isfinite(x)]
@@ -83,17 +92,23 @@ def write_encounter_statistics(spec, columns: Mapping[str, Sequence[Any]], out_d
     figures = {m.name: m.kind.value for m in getattr(spec, "metrics", ()) if m.kind.value in SEVERITY_KINDS}
     if separation is None or not figures:
         return []
-    rows = encounter_statistics(columns, separation, figures)
+    from jsbsim_wake.sweep.pairwise import FOLLOWER, GENERATOR
+
+    by = [p for p in (GENERATOR, FOLLOWER) if p in spec.parameters]
+    rows = encounter_statistics(columns, separation, figures, by=by)
     keys = list(dict.fromkeys(k for r in rows for k in r))
     csv_path, json_path = out_dir / "encounter_statistics.csv", out_dir / "encounter_statistics.json"
-    lines = [",".join(keys)] + [",".join("" if not isinstance(r.get(k), (int, float)) or
+    lines = [",".join(keys)] + [",".join(r[k] if isinstance(r.get(k), str) else
+                                         "" if not isinstance(r.get(k), (int, float)) or
                                          (isinstance(r.get(k), float) and math.isnan(r[k]))
                                          else repr(r[k]) for k in keys) for r in rows]
     csv_path.write_text("\n".join(lines) + "\n")
-    json_path.write_text(json.dumps({"separation_parameter": separation, "percentiles": list(PERCENTILES),
+    json_path.write_text(json.dumps({"separation_parameter": separation, "groups": by, "percentiles": list(PERCENTILES),
                                      "thresholds": SeverityThresholds().as_dict(), "rows": rows},
                                     indent=1, allow_nan=False, default=lambda x: None).replace("NaN", "null"))
     files = [csv_path, json_path]
+    if by:       # a pairwise sweep: its figures are the table's (jsbsim_wake.sweep.pairwise), no plots per pair
+        return files
     try:
         import matplotlib
         matplotlib.use("Agg")

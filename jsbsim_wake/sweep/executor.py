@@ -280,6 +280,8 @@ def run_sweep(spec: SweepSpec, options: ExecOptions) -> SweepResult:
         if spec.metrics:                 # dynamic sweeps: the encounter statistics, when it is one
             from jsbsim_wake.sweep.encounter_stats import write_encounter_statistics
             files += write_encounter_statistics(spec, columns, out_dir)
+            from jsbsim_wake.sweep.pairwise import write_pairwise_separations
+            files += write_pairwise_separations(spec, columns, out_dir)
         if spec.plots:
             from jsbsim_wake.sweep.plot import write_heatmaps
             files += write_heatmaps(spec, columns, out_dir)
