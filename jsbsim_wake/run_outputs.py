@@ -31,7 +31,8 @@ class OutputEnd:
 
     t_s: the last step's simulated time, s; status: extra text fields of the
     recording's final status; solo: the solo run's full-rate history (None: not
-    flown), for the recording's solo topic.
+    flown), for the recording's solo topic; closing_messages: messages written once at the end on
+    their own topics (the encounters' severity, :meth:`~jsbsim_wake.record.recorder.Recorder.finish`).
     """
 
     reason: str
@@ -39,6 +40,7 @@ class OutputEnd:
     t_s: float
     status: Mapping[str, str] = field(default_factory=dict)
     solo: History | None = None
+    closing_messages: list[dict] | None = None
 
     @property
     def level(self) -> LogLevel:

@@ -55,6 +55,8 @@ from jsbsim_wake.sim.controllers import ControllerContext, build_controller, con
 from jsbsim_wake.physics.geodesy import GeodeticPoint
 from jsbsim_wake.sim.engine import AircraftSetup, CoSimulation
 from jsbsim_wake.sim.fuel import FuelGauge
+from jsbsim_wake.sim.procedures import Procedures, load_aircraft_gains
+from jsbsim_wake.sim.severity_stage import build_run_severity
 from jsbsim_wake.sim.io_layout import pack_controls
 from jsbsim_wake.sim.live_params import LiveParameters
 from jsbsim_wake.sim.observation import N_CTRL, Observation
@@ -119,10 +121,8 @@ class StepLoop:
         self._factories = {}
         for i, a in enumerate(scenario.aircraft):
             find_model(a.model, scenario.aircraft_dir)   # InputError naming an unknown aircraft
-            try:
-                self.gains[a.name] = load_gains(a.gains or a.model)
-            except InputError as exc:
-                raise InputError(f"aircraft[{i}].gains: {exc}") from None
+            # a guided aircraft's default is its model's approach gains, and it needs a [guidance] section
+            self.gains[a.name] = load_aircraft_gains(a, f"aircraft[{i}].gains")
             if a.controller is not None:
                 self._factories[i] = load_factory(a.controller, f"aircraft[{i}].controller", search_dir)
         self._controller_labels = {i: controller_label(scenario, i) for i in self._factories}
@@ -163,6 +163,8 @@ class StepLoop:
                                                         self.live_parameters, FuelGauge(self.sim.vehicles))
         # one start time for every sink: live and recorded messages carry the same log times
         self._start_time_utc = datetime.now(timezone.utc)
+        #: [encounter]: the follower's severity (built at the start, after the trims)
+        self.severity = None
         if options.live is not None:
             self._open_live()
         self._list_outputs()
@@ -200,10 +202,29 @@ class StepLoop:
         by_name = {a.name: a for a in sc.aircraft}
         lead = next(a for a in sc.aircraft if a.role is Role.LEADER)
         alt0 = lead.altitude_m if lead.altitude_m is not None else sc.origin_alt_m
+        # the guided aircraft's starts, trims and paths (approach, departure, crossing: sim.procedures)
+        self.procedures = Procedures.build(sc, alt0, sc.atmosphere.wind_ned_mps)
+        starts = self.procedures.starts
+        if lead.name in starts:
+            alt0 = starts[lead.name].height_m
         heading = lead.heading_rad
         setups = [AircraftSetup(a.name, a.model, (0.0, 0.0, 0.0), lead.airspeed_mps, heading,
-                                role=a.role.value, leader=a.leader, geometry=a.geometry, flaps=a.flaps)
+                                role=a.role.value, leader=a.leader, geometry=a.geometry,
+                                configuration=a.configuration,
+                                terrain_elevation_m=None if sc.runway is None else sc.runway.elevation_m)
+                  if a.name not in starts else
+                  AircraftSetup(a.name, a.model, starts[a.name].position_ned_m, starts[a.name].target.airspeed_mps,
+                                starts[a.name].target.track_rad, role=a.role.value, leader=a.leader,
+                                geometry=a.geometry, configuration=a.configuration,
+                                track_rad=starts[a.name].target.track_rad,
+                                flight_path_rad=starts[a.name].target.flight_path_rad,
+                                terrain_elevation_m=None if sc.runway is None else sc.runway.elevation_m)
                   for a in sc.aircraft]
+        for st in setups:               # a wind that cannot be flown: InputError before anything runs
+            try:
+                st.trim_target.check_wind(sc.atmosphere.wind_ned_mps)
+            except InputError as exc:
+                raise InputError(f"atmosphere.{exc} (aircraft {st.name!r})") from None
         self.sim = CoSimulation(setups, sc.coupling,
                                 GeodeticPoint(sc.origin_lat_rad, sc.origin_lon_rad, sc.origin_alt_m),
                                 dt_s=sc.dt_s, wake=self.options.wake,
@@ -214,8 +235,10 @@ class StepLoop:
         spans = {a.name: a.geometry.get("span_m", P.SPAN_FT.to_si(v.fdm[P.SPAN_FT.name]))
                  for a, v in zip(sc.aircraft, self.sim.vehicles)}
         positions: dict[str, np.ndarray] = {lead.name: np.array([0.0, 0.0, sc.origin_alt_m - alt0])}
+        positions.update({name: np.array(st.position_ned_m) for name, st in starts.items()})
         self.script_tables = ScriptTables.build(
-            sc.aircraft, {a.name: spans[a.leader] for a in sc.aircraft if a.leader}, lead.airspeed_mps, alt0)
+            self.procedures.with_stations(sc.aircraft, positions, heading),
+            {a.name: spans[a.leader] for a in sc.aircraft if a.leader}, lead.airspeed_mps, alt0)
         self.trailer_scripts: dict[str, TrailerScript] = {
             a.name: TrailerScript(self.script_tables, i) for i, a in enumerate(sc.aircraft) if a.leader}
 
@@ -287,6 +310,7 @@ class StepLoop:
                                                        if a.controller is not None}),
                        "solo": "flown" if self.flies_solo_run else "constant",
                        **sysids_metadata(tel.names, self.sysids),
+                       **(self.severity.metadata() if self.severity is not None else {}),
                        **(turbulence_metadata(self.turbulence) if self.turbulence is not None
                           else {"turbulence_field": sc.atmosphere.turbulence_field.value})})
             self._recorder = Recorder.open(opts.out_path, telemetry=tel, metadata=meta, dt_s=sc.dt_s,
@@ -333,6 +357,8 @@ class StepLoop:
             # thrust and fuel flow of a settled solo state (the trim's fuel flow is stale: README, Conventions)
             self.solo = measure_solo_reference(sim)
             self.solo_reference = {name: ref.as_dict() for name, ref in self.solo.items()}
+            # [encounter]: the follower's roll authority at its trim point, and the accumulator
+            self.severity = build_run_severity(sc, self.trims, self.spans_m, sc.aircraft_dir, self.options.verbose)
         except RunFault as exc:
             self._open_outputs_safely()
             self._stop(f"trim failed: {exc.reason}", False)
@@ -362,7 +388,7 @@ class StepLoop:
             sim.set_turbulence(sc.atmosphere.jsbsim_turbulence.jsbsim_code, sc.atmosphere.turbulence_severity,
                                sc.atmosphere.turbulence_wind_20ft_mps, sc.atmosphere.seed)
         self.autopilots = BuiltinAutopilots(sc, self.gains, self.trims, self.script_tables,
-                                            sim.telemetry, sim.frames.R_ned_from_ecef)
+                                            sim.telemetry, sim.frames.R_ned_from_ecef, self.procedures)
         self.builtin_controls = self.autopilots.controls
         sim.attach(script=self.autopilots.script, pilot=self.autopilots.pilot,
                    turbulence=None if self.turbulence is None else turbulence_stage(self.turbulence))
@@ -523,6 +549,8 @@ class StepLoop:
             pack_controls(controls, sim.io.arrays)
             if self._stream is not None:         # ground stations see them as OFFBOARD
                 self._stream.flown_by_user(flown)
+        if self.severity is not None:
+            self.severity.update(tel.aircraft, tel.pairs)
         for out in self._outputs:
             out.update(tel)
         if self._stream is not None:        # the ground stations' parameter changes, from the next step on
@@ -622,9 +650,12 @@ class StepLoop:
             self.solo_run = self._fly_solo_run()
         recorded = None
         if self._recorder is not None:
+            closing = (self.severity.messages(int(round(self._start_time_utc.timestamp() * 1e6)) * 1000)
+                       if self.severity is not None and self.steps > 0 else None)
             end = OutputEnd(reason, ok, t_end, status={"steps": str(self.steps),
                                                         "user_steps": json.dumps(self.user_code()),
-                                                        "solo": self.solo_text()}, solo=self.solo_history)
+                                                        "solo": self.solo_text()}, solo=self.solo_history,
+                            closing_messages=closing)
             try:
                 close_outputs(self._outputs, end, serving_clients=False)
                 recorded = self.options.out_path
@@ -636,7 +667,8 @@ class StepLoop:
         wall_time_s = time.perf_counter() - self._wall0 - (self.solo_run.wall_time_s if self.solo_run else 0.0)
         end = RunEnd(self.scenario.name, reason, ok, wall_time_s, out_path=recorded,
                      backpressure=self._recorder.backpressure if self._recorder is not None else None,
-                     live=live, user_code=self.user_code(), traceback=self.traceback)
+                     live=live, user_code=self.user_code(), traceback=self.traceback,
+                     severity=tuple(self.severity.encounters()) if self.severity is not None and self.steps > 0 else ())
         self.summary = summarise(end, self.history, self.sim.telemetry.names,
                                  {n: s.phase_names for n, s in self.trailer_scripts.items()}, dt,
                                  SoloReferences(self.solo, self.solo_history, self.solo_text()))

@@ -39,6 +39,8 @@ class RunSummary:
     traceback: str | None = None        #: of the exception that stopped the run (a controller's), if any
     #: what "against solo" is measured against (the solo run, or the constant reference), one line
     solo: str = ""
+    #: ``[encounter]``: the follower's severity figures, one per generator (metrics.severity.EncounterSeverity)
+    severity: list = field(default_factory=list)
 
     def _value(self, x: float, fmt: str, unit: str) -> str:
         if math.isfinite(x):
@@ -63,6 +65,10 @@ class RunSummary:
         if self.phases:
             lines.append("per phase (thrust and fuel flow: change of the mean against solo, ± one standard error)")
             lines += ["  " + line for line in format_table(self.phases)]
+        if self.severity:
+            from jsbsim_wake.record.severity import text_lines
+            lines.append("severity (the encounter's figures; thresholds in the README, \"Severity figures\")")
+            lines += ["  " + line for line in text_lines(self.severity)]
         if self.out_path is not None:
             lines.append(f"recorded        {self.out_path}")
         if self.backpressure is not None:
@@ -114,6 +120,8 @@ class RunEnd:
     live: object | None = None          #: jsbsim_wake.live.LiveStats of a run served live
     user_code: Mapping[str, Mapping[str, object]] | None = None
     traceback: str | None = None
+    #: ``[encounter]``: the follower's severity figures, one per generator (metrics.severity.EncounterSeverity)
+    severity: tuple = ()
 
 
 @dataclass(frozen=True)
@@ -141,7 +149,7 @@ def summarise(end: RunEnd, history: History, names: Sequence[str], phase_names: 
         peak_p_eff_rad_s=_finite_max([r.peak_p_eff_rad_s for r in rows]),
         phases=phases, out_path=end.out_path, backpressure=end.backpressure, live=end.live,
         user_code={k: dict(v) for k, v in (end.user_code or {}).items()}, traceback=end.traceback,
-        solo=solo.text)
+        solo=solo.text, severity=list(end.severity))
 
 
 __all__ = ["RunEnd", "RunSummary", "SoloReferences", "summarise"]

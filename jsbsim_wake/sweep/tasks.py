@@ -147,7 +147,8 @@ def _simulate(run: RunSpec, job: DynamicRun, metrics: tuple[MetricSpec, ...],
     summary = runner.run()
     samples = Samples(runner.history, tuple(runner.sim.telemetry.names),
                       {n: tuple(s.phase_names) for n, s in runner.trailer_scripts.items()},
-                      dict(getattr(runner, "solo", {})), scenario.dt_s, runner.solo_history)
+                      dict(getattr(runner, "solo", {})), scenario.dt_s, runner.solo_history,
+                      {e.follower: e.figures for e in summary.severity})
     for m in metrics:
         row.update(evaluate_columns(m, samples))
     row["sim_time_s"] = summary.sim_time_s
