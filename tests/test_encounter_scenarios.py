@@ -37,6 +37,9 @@ def test_scenario_runs_and_reports_severity(name, follower, duration_s, tmp_path
         assert s.ok, s.reason
         summary = s._loop.summary
     assert [e.follower for e in summary.severity] == [follower]
+    # a guided follower's station is its path (a crossing's: its height), so "RMS pos" is the path
+    # deviation: metres, not the distance to the formation station it never had (was 5508 m)
+    assert all(r.position_rms_m < 20.0 for r in summary.phases[follower]), summary.phases[follower]
     live = summary.severity[0]
     run = load_run(out)
     messages = read_severity_messages(out)
