@@ -25,7 +25,8 @@ recording is finished with everything up to that moment.
 from __future__ import annotations
 
 import os
-from collections.abc import Mapping
+import math
+from collections.abc import Mapping, Sequence
 from dataclasses import replace
 from pathlib import Path
 from types import TracebackType
@@ -36,7 +37,7 @@ from jsbsim_wake.control.signals import Controls, TrimPoint
 from jsbsim_wake.errors import InputError
 from jsbsim_wake.jsbsim_io.pool import FdmPool
 from jsbsim_wake.outputs import check_file
-from jsbsim_wake.scenario import Scenario, load_scenario
+from jsbsim_wake.scenario import Role, Scenario, load_scenario
 from jsbsim_wake.sim.loop import StepLoop
 from jsbsim_wake.sim.observation import Observation
 from jsbsim_wake.sim.run_summary import RunOptions
@@ -90,31 +91,59 @@ class Session:
         self._fresh = True
 
     # ------------------------------------------------------------ episodes
-    def reset(self, seed: int | None = None) -> dict[str, Observation]:
+    def reset(self, seed: int | None = None, *, starts: Mapping[str, Sequence[float]] | None = None
+              ) -> dict[str, Observation]:
         """Trim every aircraft and return the first observations.
 
         ``seed`` replaces the scenario's turbulence seed for this episode (the
         same seed gives the same episode bit for bit: an episode flies the
         previous episode's FDMs reset exactly to a fresh load's state, see
         :class:`~jsbsim_wake.jsbsim_io.pool.FdmPool`, or loads new ones after
-        a fault).  A reset while an episode runs ends it ("reset").  A session
-        served live to Foxglove flies one episode (its server keeps the port
-        for its clients a moment after the episode).
+        a fault).  ``starts`` (trailer name -> offset from its leader, x
+        behind, y right, z down, in the trailer's ``unit``) replaces those
+        trailers' ``start`` for this episode only: they are placed and trimmed
+        there, and their script is unchanged.  A reset while an episode runs
+        ends it ("reset").  A session served live to Foxglove flies one
+        episode (its server keeps the port for its clients a moment after the
+        episode).
         """
         assert self._loop is not None
         if seed is not None and (isinstance(seed, bool) or not isinstance(seed, (int, np.integer)) or seed < 0):
             raise InputError(f"seed: must be an integer >= 0, got {seed!r}")
-        if not self._fresh:
-            if self._options.live is not None:
+        scenario = self.scenario if starts is None else self._with_starts(starts)
+        if not self._fresh or scenario is not self.scenario:
+            if self._options.live is not None and not self._fresh:
                 raise InputError("reset: a session served live to Foxglove flies one episode; "
                                  "open a new Session for the next")
-            # a healthy episode's FDMs fly the next one (a faulted one's were dropped when it stopped)
+            # a healthy episode's FDMs fly the next one (a faulted one's were dropped when it stopped);
+            # the loop built for validation and never started hands its FDMs on the same way
             self._loop.interrupt("reset", fdms_reusable=True)
-            self._episode += 1
-            self._loop = StepLoop(self.scenario, self._episode_options())
+            if not self._fresh:
+                self._episode += 1
+            self._loop = StepLoop(scenario, self._episode_options())
         self._fresh = False
         self._loop.start(seed=None if seed is None else int(seed))
         return self._observations()
+
+    def _with_starts(self, starts: Mapping[str, Sequence[float]]) -> Scenario:
+        """The scenario with these trailers' starts replaced (InputError naming a bad one)."""
+        if not isinstance(starts, Mapping):
+            raise InputError(f"starts: must map trailer names to offsets, got {type(starts).__name__}")
+        by_name = {a.name: a for a in self.scenario.aircraft}
+        replaced = {}
+        for name, offset in starts.items():
+            a = by_name.get(name)
+            if a is None or a.role is not Role.TRAILER:
+                what = "is a leader" if a is not None else "is not an aircraft of the scenario"
+                raise InputError(f"starts: {name!r} {what}; only a trailer has a start")
+            try:
+                xyz = tuple(float(c) for c in offset)
+            except (TypeError, ValueError):
+                raise InputError(f"starts[{name!r}]: must be three numbers, got {offset!r}") from None
+            if len(xyz) != 3 or not all(math.isfinite(c) for c in xyz):
+                raise InputError(f"starts[{name!r}]: must be three finite numbers, got {offset!r}")
+            replaced[name] = replace(a, start=xyz)
+        return replace(self.scenario, aircraft=tuple(replaced.get(a.name, a) for a in self.scenario.aircraft))
 
     def _episode_options(self) -> RunOptions:
         if self._out is None or self._episode == 0:
@@ -140,6 +169,28 @@ class Session:
                 overrides[i] = (c.aileron, c.elevator, c.rudder, c.throttle)
         loop.act(overrides)
         return self._observations()
+
+    def act(self, controls: Mapping[int, np.ndarray] | None = None) -> None:
+        """Fly one step without building observations: the fast path of the RL environments.
+
+        ``controls``: aircraft index (scenario order) -> a row of normalised
+        controls (columns :class:`~jsbsim_wake.control.layout.CTL`), copied when
+        the step flies; the others fly built-in, as in :meth:`step`.  Read the
+        state from :attr:`telemetry` and :attr:`builtin_controls` afterwards.
+        Once the episode is over this does nothing (see :attr:`done`).
+        """
+        self._require_started().act(controls)
+
+    def end(self, reason: str) -> None:
+        """End the episode now with this stated reason (recorded, not ok); its FDMs fly the next episode.
+
+        For a caller whose own limits end an episode (the RL environments'
+        terminations); a fault of the run ends it by itself.  Does nothing once
+        the episode is over.
+        """
+        if not isinstance(reason, str) or not reason:
+            raise InputError(f"end: the reason must be a non-empty string, got {reason!r}")
+        self._require_started().interrupt(reason, fdms_reusable=True)
 
     def _observations(self) -> dict[str, Observation]:
         loop = self._require_started()
@@ -195,6 +246,37 @@ class Session:
         if trims is None:
             raise InputError("trim: call reset() first (the trim happens there)")
         return dict(trims)
+
+    @property
+    def telemetry(self) -> np.ndarray:
+        """The sensed step's state of every aircraft, shape (n, len(AC)), columns :class:`~jsbsim_wake.sim.telemetry.AC`.
+
+        SI units and the frames the columns name.  A live view: the next step
+        overwrites it (copy what you keep).
+        """
+        return self._require_started().sim.telemetry.aircraft
+
+    @property
+    def builtin_controls(self) -> np.ndarray:
+        """What the built-in autopilots would fly at the sensed step, shape (n, N_CTRL), columns CTL (a live view)."""
+        return self._require_started().builtin_controls
+
+    @property
+    def steps(self) -> int:
+        """Steps flown in this episode."""
+        return 0 if self._loop is None or self._fresh else self._loop.steps
+
+    @property
+    def n_steps(self) -> int:
+        """Steps of a whole episode (its duration over the step)."""
+        assert self._loop is not None
+        return self._loop.n_steps
+
+    @property
+    def spans_m(self) -> dict[str, float]:
+        """Each aircraft's wing span, m (the scenario's ``geometry.span_m``, else the model's): name -> span."""
+        assert self._loop is not None
+        return dict(self._loop.spans_m)
 
     @property
     def summary(self) -> RunSummary | None:

@@ -1,6 +1,8 @@
 """Gymnasium and PettingZoo environments: API checks, the observation and reward, seeds, residuals, faults.
 
-Real JSBSim and real MCAP files; short episodes.
+Real JSBSim and real MCAP files; short episodes.  The conventions of the RL libraries (rendering,
+vector environments, SB3, PettingZoo's AEC form) are in test_rl_conventions.py, the tasks and
+terminations in test_rl_tasks.py.
 """
 
 from __future__ import annotations
@@ -26,8 +28,9 @@ from pettingzoo.test import parallel_api_test  # noqa: E402
 
 import jsbsim_wake as jw  # noqa: E402
 from jsbsim_wake.errors import InputError  # noqa: E402
-from jsbsim_wake.rl import (CTL, ENV_ID, MODULE_ENV_ID, N_OBS, OBS, StationKeepingEnv,  # noqa: E402
-                            StationKeepingParallelEnv)
+from jsbsim_wake.rl import (CTL, ENV_ID, MODULE_ENV_ID, N_OBS, OBS, OBS_BOUND, OBS_SCALE,  # noqa: E402
+                            REFUELING_ENV_ID, StationKeepingEnv, StationKeepingParallelEnv)
+from jsbsim_wake.rl.kernels import scale_observations  # noqa: E402
 from jsbsim_wake.record.topics import AircraftTopic  # noqa: E402
 from jsbsim_wake.scenario import Turbulence  # noqa: E402
 from jsbsim_wake.sim.loop import StepLoop  # noqa: E402
@@ -53,93 +56,141 @@ def _wrap(a: float) -> float:
 
 # ---------------------------------------------------------------- API checks
 def test_gymnasium_env_checker_passes() -> None:
-    env = StationKeepingEnv("refueling", duration_s=1.0)
-    with warnings.catch_warnings(record=True) as caught:
-        warnings.simplefilter("always")
-        check_env(env, skip_render_check=True)
-    env.close()
-    # the only advice: the Box is unbounded (the quantities have no hard limit short of a fault)
-    other = [str(w.message) for w in caught if "infinity" not in str(w.message)]
-    assert other == []
-    assert env.observation_space.shape == (N_OBS,) and env.observation_space.dtype == np.float32
-    np.testing.assert_array_equal(env.action_space.low, [-1, -1, -1, 0])
-    np.testing.assert_array_equal(env.action_space.high, [1, 1, 1, 1])
+    for task in ("station-keeping", "refueling-contact"):
+        env = StationKeepingEnv(task, duration_s=1.0, render_mode="rgb_array")
+        with warnings.catch_warnings(record=True) as caught:
+            warnings.simplefilter("always")
+            check_env(env)
+        env.close()
+        # the only advice: made without gymnasium.make, no spec to try other render modes with
+        other = [str(w.message) for w in caught if "spec" not in str(w.message)]
+        assert other == [], task
+        assert env.observation_space.shape == (N_OBS,) and env.observation_space.dtype == np.float32
+        np.testing.assert_array_equal(env.observation_space.low, -OBS_BOUND)
+        np.testing.assert_array_equal(env.observation_space.high, OBS_BOUND)
+        np.testing.assert_array_equal(env.action_space.low, [-1, -1, -1, -1])
+        np.testing.assert_array_equal(env.action_space.high, [1, 1, 1, 1])
 
 
 def test_pettingzoo_parallel_api_test_passes() -> None:
-    env = StationKeepingParallelEnv("echelon", duration_s=1.0)
+    env = StationKeepingParallelEnv(duration_s=1.0)
     assert env.possible_agents == ["wing1", "wing2"]
     parallel_api_test(env, num_cycles=100)
     env.close()
 
 
 # ----------------------------------------------------------- observation
-def test_observation_columns_are_the_named_quantities_in_si() -> None:
-    env = StationKeepingEnv("refueling", duration_s=2.0, residual=True)
+def test_observation_columns_are_the_named_quantities_scaled() -> None:
+    # the bundled refuelling scenario as written: the receiver trimmed on its observation station
+    env = StationKeepingEnv(scenario="refueling", duration_s=2.0, residual=True, agent_hz=30)
     obs, info = env.reset(seed=1)
-    loop = env.flight.loop
-    # trimmed on station at the start: no error, no relative motion, heading and airspeed of trim
-    np.testing.assert_allclose(obs[OBS.ERR_X_M:OBS.ERR_Z_M + 1], 0.0, atol=0.05)
-    np.testing.assert_allclose(obs[OBS.REL_VX_MPS:OBS.REL_VZ_MPS + 1], 0.0, atol=0.05)
-    assert abs(obs[OBS.DPSI_RAD]) < 1e-3 and abs(obs[OBS.AIRSPEED_ERR_MPS]) < 0.1
-    assert obs[OBS.WAKE_WIND_BZ_MPS] < -0.1          # upwash outboard of the tanker's left tip vortex
-    assert info["reason"] == "running" and info["t_s"] < 0.1
-    np.testing.assert_array_equal(info["builtin_controls"], loop.builtin_controls[1])
+    session = env.session
+    loop = session.loop
+    si = info["observation_si"]
+    np.testing.assert_array_equal(obs, np.clip(si / OBS_SCALE, -OBS_BOUND, OBS_BOUND).astype(np.float32))
+    # trimmed on station at the start: no error, no relative motion, heading, airspeed, alpha of trim
+    np.testing.assert_allclose(si[OBS.ERR_X_M:OBS.ERR_Z_M + 1], 0.0, atol=0.05)
+    np.testing.assert_allclose(si[OBS.ERR_VX_MPS:OBS.ERR_VZ_MPS + 1], 0.0, atol=0.05)
+    assert abs(si[OBS.DPSI_RAD]) < 1e-3 and abs(si[OBS.AIRSPEED_ERR_MPS]) < 0.1
+    assert abs(si[OBS.THETA_ERR_RAD]) < 1e-3 and abs(si[OBS.ALPHA_ERR_RAD]) < 2e-3
+    assert si[OBS.WAKE_WIND_BZ_MPS] < -0.1          # upwash outboard of the tanker's left tip vortex
+    np.testing.assert_array_equal(si[OBS.ERR_INT_X_M_S:OBS.ERR_INT_Z_M_S + 1], 0.0)
+    np.testing.assert_array_equal(si[OBS.LAST_AILERON:OBS.LAST_THROTTLE + 1], 0.0)
+    assert info["reason"] == "running" and info["t_s"] < 0.1 and info["termination"] is None
+    np.testing.assert_array_equal(info["builtin_controls"], session.builtin_controls[1])
+    trim = session.trim["receiver"]
+    trim_u = np.array([trim.aileron, trim.elevator, trim.rudder, trim.throttle])
+    integral = np.zeros(3)
+    decay = math.exp(-(4 / 120) / 10.0)
+    action = np.array([0.5, 0.0, 0.0, -0.25], dtype=np.float32)
     for k in range(20):
         # every column against the step loop's Observation of the same step (an independent path)
         o, leader = loop.observe(1), loop.observe(0)
         expected = np.zeros(N_OBS)
         expected[OBS.ERR_X_M:OBS.ERR_Z_M + 1] = o.rel_error_m
-        expected[OBS.REL_VX_MPS:OBS.REL_VZ_MPS + 1] = o.rel_velocity_mps
-        expected[OBS.PHI_RAD], expected[OBS.THETA_RAD] = o.euler_rad[:2]
+        expected[OBS.ERR_VX_MPS:OBS.ERR_VZ_MPS + 1] = o.rel_velocity_mps      # a held station: its rate is 0
+        expected[OBS.PHI_RAD] = o.euler_rad[0]
+        expected[OBS.THETA_ERR_RAD] = o.euler_rad[1] - trim.theta_rad
         expected[OBS.DPSI_RAD] = _wrap(o.euler_rad[2] - leader.euler_rad[2])
         expected[OBS.P_RAD_S:OBS.R_RAD_S + 1] = o.rates_b_rad_s
-        expected[OBS.AIRSPEED_ERR_MPS] = o.airspeed_mps - loop.trims["receiver"].airspeed_mps
+        expected[OBS.AIRSPEED_ERR_MPS] = o.airspeed_mps - trim.airspeed_mps
+        expected[OBS.ALPHA_ERR_RAD] = o.alpha_rad - trim.alpha_rad
+        expected[OBS.BETA_RAD] = o.beta_rad
         expected[OBS.WAKE_WIND_BX_MPS:OBS.WAKE_WIND_BZ_MPS + 1] = o.wake_wind_b_mps
         expected[OBS.WAKE_P_RAD_S:OBS.WAKE_R_RAD_S + 1] = o.wake_rates_rad_s
-        np.testing.assert_array_equal(obs, expected.astype(np.float32), err_msg=f"step {k}")
-        obs, *_ = env.step(np.array([0.05, 0.0, 0.0, 0.0], dtype=np.float32))
-        assert env.flight.loop.steps == 4 * (k + 1)      # 30 Hz: each action held over 4 steps of 1/120 s
+        if k:
+            integral = integral * decay + o.rel_error_m * (4 / 120)
+            expected[OBS.LAST_AILERON:OBS.LAST_THROTTLE + 1] = action
+            # the controls of the last simulation step, read back from JSBSim at this one
+            expected[OBS.CTL_AILERON:OBS.CTL_THROTTLE + 1] = o.row[AC.AILERON_CMD:AC.THROTTLE_CMD + 1] - trim_u
+        else:
+            expected[OBS.CTL_AILERON:OBS.CTL_THROTTLE + 1] = o.builtin_controls_array - trim_u
+        expected[OBS.ERR_INT_X_M_S:OBS.ERR_INT_Z_M_S + 1] = integral
+        np.testing.assert_allclose(si, expected, rtol=1e-12, atol=1e-12, err_msg=f"step {k}")
+        obs, _, _, _, info = env.step(action)
+        si = info["observation_si"]
+        np.testing.assert_array_equal(obs, np.clip(si / OBS_SCALE, -OBS_BOUND, OBS_BOUND).astype(np.float32))
+        assert session.steps == 4 * (k + 1)             # 30 Hz: each action held over 4 steps of 1/120 s
     env.close()
 
 
-def test_reward_is_the_weighted_position_error_and_control_effort() -> None:
-    env = StationKeepingEnv("refueling", duration_s=1.0, position_weight_per_m=0.3, control_weight=0.0)
+def test_reward_is_the_bounded_weighted_sum_of_its_terms() -> None:
+    weights = {"position": 0.6, "velocity": 0.2, "action": 0.1, "smooth": 0.1, "position_scale_m": 0.5,
+               "velocity_scale_mps": 0.25}
+    env = StationKeepingEnv(duration_s=2.0, reward=weights)
     env.reset(seed=0)
-    for _ in range(5):
-        obs, reward, *_ = env.step(np.array([0.02, -0.01, 0.0, 0.4], dtype=np.float32))
-        assert reward == pytest.approx(-0.3 * np.linalg.norm(obs[OBS.ERR_X_M:OBS.ERR_Z_M + 1]), rel=1e-6)
+    rng = np.random.default_rng(0)
+    previous = np.zeros(4)
+    for _ in range(30):
+        a = rng.uniform(-1.4, 1.4, 4).astype(np.float32)     # partly outside the space: clipped
+        _, reward, terminated, truncated, info = env.step(a)
+        si = info["observation_si"]
+        flown = np.clip(a.astype(float), -1, 1)
+        e = np.linalg.norm(si[OBS.ERR_X_M:OBS.ERR_Z_M + 1])
+        v = np.linalg.norm(si[OBS.ERR_VX_MPS:OBS.ERR_VZ_MPS + 1])
+        terms = info["reward_terms"]
+        assert terms["position"] == pytest.approx(-0.6 * math.tanh(e / 0.5), rel=1e-12)
+        assert terms["velocity"] == pytest.approx(-0.2 * math.tanh(v / 0.25), rel=1e-12)
+        assert terms["action"] == pytest.approx(-0.1 * np.mean(flown ** 2), rel=1e-12)
+        assert terms["smooth"] == pytest.approx(-0.1 * np.mean(((flown - previous) / 2) ** 2), rel=1e-12)
+        assert reward == pytest.approx(sum(terms.values()), rel=1e-12)
+        np.testing.assert_array_equal(si[OBS.LAST_AILERON:OBS.LAST_THROTTLE + 1], flown)
+        previous = flown
+        if terminated or truncated:
+            break
+        assert terms["fault"] == 0.0 and -1.0 <= reward <= 0.0
     env.close()
-    env = StationKeepingEnv("refueling", duration_s=1.0, position_weight_per_m=0.0, control_weight=2.0)
+
+
+def test_actions_map_to_the_authority_around_trim_or_the_autopilot() -> None:
+    env = StationKeepingEnv(duration_s=1.0, agent_hz=120, authority=(0.2, 0.1, 0.05, 0.4))
     env.reset(seed=0)
-    t = env.flight.loop.trims["receiver"]
-    a = np.array([0.25, -0.5, 0.125, 0.75], dtype=np.float32)
-    _, reward, _, _, info = env.step(a)
+    t = env.session.trim["wing"]
     trim = np.array([t.aileron, t.elevator, t.rudder, t.throttle])
-    assert reward == pytest.approx(-2.0 * np.sum((a.astype(float) - trim) ** 2), rel=1e-12)
-    np.testing.assert_array_equal(info["controls"], a)
-    # an action outside the space is clipped (throttle 1.7 -> 1)
-    _, _, _, _, info = env.step(np.array([0.0, 0.0, 0.0, 1.7], dtype=np.float32))
-    assert info["controls"][CTL.THROTTLE] == 1.0
+    _, _, _, _, info = env.step(np.array([1.0, -0.5, 0.25, 1.0], dtype=np.float32))
+    np.testing.assert_allclose(info["controls"], np.clip(trim + [0.2, -0.05, 0.0125, 0.4], [-1, -1, -1, 0], 1),
+                               rtol=0, atol=1e-15)
+    env.close()
+    env = StationKeepingEnv(duration_s=1.0, agent_hz=120, residual=True)     # the task's 0.1 each
+    _, info = env.reset(seed=0)
+    builtin = info["builtin_controls"]
+    _, _, _, _, info = env.step(np.array([1.0, -1.0, 0.5, -2.0], dtype=np.float32))
+    np.testing.assert_allclose(info["controls"], np.clip(builtin + [0.1, -0.1, 0.05, -0.1], [-1, -1, -1, 0], 1),
+                               rtol=0, atol=1e-15)
     env.close()
 
 
 def test_a_state_that_is_not_finite_repeats_the_last_observation() -> None:
-    from jsbsim_wake.rl.kernels import finish_step
+    si = np.ones((2, N_OBS))
     last = np.zeros((2, N_OBS))
-    obs = np.zeros((2, N_OBS))
-    obs[:, OBS.ERR_X_M:OBS.ERR_Z_M + 1] = [[3.0, 4.0, 0.0], [0.0, 0.0, 2.0]]
-    effort = np.array([0.8, 0.0])                   # summed over 4 simulation steps
-    rewards = np.zeros(2)
-    assert not finish_step(obs, last, effort, 4, 0.5, 2.0, rewards)
-    np.testing.assert_array_equal(rewards, [-(0.5 * 5.0 + 2.0 * 0.2), -(0.5 * 2.0)])
-    np.testing.assert_array_equal(last, obs)
-    bad = obs.copy()
-    bad[1, OBS.THETA_RAD] = np.nan
-    bad[0, OBS.ERR_X_M] = 6.0
-    assert finish_step(bad, last, np.zeros(2), 1, 0.5, 2.0, rewards)
-    assert bad[1, OBS.THETA_RAD] == 0.0 and last[0, OBS.ERR_X_M] == 6.0
-    np.testing.assert_array_equal(rewards, [-0.5 * np.hypot(6.0, 4.0), -1.0])
+    out = np.zeros((2, N_OBS), dtype=np.float32)
+    si[1, OBS.THETA_ERR_RAD] = np.nan
+    si[0, OBS.ERR_X_M] = 50.0                          # beyond the bound: clipped
+    assert scale_observations(si, last, OBS_SCALE, OBS_BOUND, out)
+    assert si[1, OBS.THETA_ERR_RAD] == 0.0 and out[1, OBS.THETA_ERR_RAD] == 0.0
+    assert out[0, OBS.ERR_X_M] == OBS_BOUND and last[0, OBS.ERR_X_M] == 50.0
+    np.testing.assert_allclose(out[0, 1:], np.minimum(1.0 / OBS_SCALE[1:], OBS_BOUND).astype(np.float32))
+    assert not scale_observations(np.ones((2, N_OBS)), last, OBS_SCALE, OBS_BOUND, out)
 
 
 # ------------------------------------------------------------------ seeds
@@ -147,19 +198,19 @@ def test_reset_with_a_seed_repeats_the_episode_bit_for_bit() -> None:
     sc = jw.load_scenario("refueling")
     turbulent = dataclasses.replace(sc, atmosphere=dataclasses.replace(
         sc.atmosphere, turbulence=Turbulence.MILSPEC, turbulence_severity=3, turbulence_wind_20ft_mps=15.0))
-    env = StationKeepingEnv(turbulent, residual=True, duration_s=2.0)
+    env = StationKeepingEnv(scenario=turbulent, residual=True, duration_s=2.0, agent_hz=30)
 
     def episode(seed: int) -> tuple[np.ndarray, np.ndarray, int]:
         rng = np.random.default_rng(123)            # the same residual actions in every episode
         obs, _ = env.reset(seed=seed)
-        turbulence_seed = env.flight.loop.scenario.atmosphere.seed
+        turbulence_seed = env.session.loop.scenario.atmosphere.seed
         trace, rewards, done = [obs], [], False
         while not done:
             obs, r, terminated, truncated, _ = env.step(rng.uniform(-0.05, 0.05, 4).astype(np.float32))
             trace.append(obs)
             rewards.append(r)
             done = terminated or truncated
-        assert truncated and env.flight.loop.reason == "completed"
+        assert truncated and env.session.reason == "completed"
         return np.array(trace), np.array(rewards), turbulence_seed
 
     a, ra, sa = episode(5)
@@ -171,7 +222,7 @@ def test_reset_with_a_seed_repeats_the_episode_bit_for_bit() -> None:
     np.testing.assert_array_equal(ra, rc)
     assert sa == sc_ != sb                           # the turbulence seed derives from the reset seed
     assert not np.array_equal(a, b)
-    pool = env.flight.session.fdm_pool
+    pool = env.session.fdm_pool
     assert (pool.loaded, pool.reused) == (2, 4)      # episodes 2 and 3 flew episode 1's two FDMs
 
 
@@ -201,7 +252,7 @@ def test_a_reset_mid_episode_gives_its_fdms_to_the_next_bit_for_bit() -> None:
 # -------------------------------------------------------------- residuals
 def test_a_zero_residual_flies_exactly_the_builtin_run(tmp_path: Path) -> None:
     env_out, run_out = tmp_path / "env.mcap", tmp_path / "run.mcap"
-    env = StationKeepingEnv("refueling", residual=True, duration_s=3.0, out=env_out)
+    env = StationKeepingEnv(scenario="refueling", residual=True, duration_s=3.0, out=env_out, agent_hz=30)
     env.reset(seed=0)
     steps, done = 0, False
     while not done:
@@ -221,11 +272,11 @@ def test_a_zero_residual_flies_exactly_the_builtin_run(tmp_path: Path) -> None:
 
 
 def test_agents_left_out_fly_builtin() -> None:
-    env = StationKeepingParallelEnv("echelon", duration_s=1.0)
+    env = StationKeepingParallelEnv(scenario="echelon", duration_s=1.0)
     env.reset(seed=0)
     while env.agents:
         env.step({})
-    flown = env.flight.loop.sim.telemetry.aircraft.copy()
+    flown = env.flight.session.telemetry.copy()
     env.close()
     loop = StepLoop(jw.load_scenario("echelon"), jw.RunOptions(duration_s=1.0))
     loop.run()
@@ -235,16 +286,17 @@ def test_agents_left_out_fly_builtin() -> None:
 
 def test_parallel_agents_act_on_their_own_trailer() -> None:
     # at 120 Hz an action is one simulation step: its built-in controls are those the reset reported
-    env = StationKeepingParallelEnv("echelon", duration_s=1.0, residual=True, agent_hz=120)
+    env = StationKeepingParallelEnv(scenario="echelon", duration_s=1.0, residual=True, agent_hz=120,
+                                    authority=0.5)
     obs, infos = env.reset(seed=2)
     assert set(obs) == {"wing1", "wing2"} and obs["wing1"].shape == (N_OBS,)
     b1, b2 = infos["wing1"]["builtin_controls"], infos["wing2"]["builtin_controls"]
     push = np.array([0.0, 0.0, 0.0, 0.3], dtype=np.float32)      # more throttle for wing2 only
     _, rewards, _, _, infos = env.step({"wing1": np.zeros(4, dtype=np.float32), "wing2": push})
     np.testing.assert_array_equal(infos["wing1"]["controls"], b1)
-    np.testing.assert_array_equal(infos["wing2"]["controls"], np.clip(b2 + push.astype(float), -1, 1))
+    np.testing.assert_array_equal(infos["wing2"]["controls"], np.clip(b2 + 0.5 * push.astype(float), -1, 1))
     # the command written is read back from JSBSim at the next step
-    rows = env.flight.loop.sim.telemetry.aircraft
+    rows = env.flight.session.telemetry
     assert rows[2, AC.THROTTLE_CMD] == infos["wing2"]["controls"][CTL.THROTTLE]
     assert rows[1, AC.THROTTLE_CMD] == b1[CTL.THROTTLE]
     with pytest.raises(InputError, match="'lead' is not a live agent"):
@@ -253,53 +305,71 @@ def test_parallel_agents_act_on_their_own_trailer() -> None:
 
 
 # ------------------------------------------------------------------ faults
-def test_a_fault_terminates_with_the_penalty(tmp_path: Path) -> None:
+def test_a_termination_ends_the_episode_with_the_penalty_and_its_reason_recorded(tmp_path: Path) -> None:
     out = tmp_path / "dive.mcap"
-    env = StationKeepingEnv("refueling", duration_s=30.0, out=out)
+    env = StationKeepingEnv("refueling-contact", turbulence_severity=0, start_spread=(0, 0, 0), out=out)
     env.reset(seed=0)
     dive = np.zeros(4, dtype=np.float32)
-    dive[CTL.ELEVATOR], dive[CTL.THROTTLE] = 1.0, 1.0            # full nose-down, full power
+    dive[CTL.ELEVATOR], dive[CTL.THROTTLE] = 1.0, 1.0            # nose down, more power
     terminated = truncated = False
     n = 0
     while not (terminated or truncated):
         _, reward, terminated, truncated, info = env.step(dive)
         n += 1
     assert terminated and not truncated and not info["ok"]
-    assert info["reason"].startswith("diverged"), info["reason"]
-    remaining = 900 - n
-    assert reward < -0.1 * 400.0 * remaining                    # the separation-limit rule
+    assert info["termination"] == "station_lost" and info["station_error_m"] > 10.0
+    assert info["reason"].startswith("terminated: station lost"), info["reason"]
+    remaining = 300 - n                                         # 30 s at 10 Hz
+    assert info["reward_terms"]["fault"] == -remaining
+    assert reward == pytest.approx(sum(info["reward_terms"].values())) and reward < -remaining
     with pytest.raises(InputError, match="episode is over"):
         env.step(dive)
     # the next episode records to its own file, ended by close()
     env.reset(seed=1)
     for _ in range(3):
-        env.step(np.array([0.0, 0.0, 0.0, 0.5], dtype=np.float32))
+        env.step(np.zeros(4, dtype=np.float32))
     env.close()
     run = jw.load_run(out)
     assert run.complete and run.status == info["reason"]
     second = jw.load_run(tmp_path / "dive-1.mcap")
     assert second.complete and second.status == "stopped by the caller"
-    assert len(second.topic("receiver", AircraftTopic.STATE)["t_s"]) == 12
+    assert len(second.topic("receiver", AircraftTopic.STATE)["t_s"]) == 36      # 3 steps of 12
 
 
 # ------------------------------------------------------------- bad input
 def test_bad_arguments_are_input_errors() -> None:
     with pytest.raises(InputError, match="agent_hz: must divide the step rate 120 Hz"):
-        StationKeepingEnv("refueling", agent_hz=7)
+        StationKeepingEnv(agent_hz=7)
     with pytest.raises(InputError, match="'tanker' is the leader"):
-        StationKeepingEnv("refueling", aircraft="tanker")
+        StationKeepingEnv("refueling-contact", aircraft="tanker")
     with pytest.raises(InputError, match="'nobody' is not an aircraft"):
-        StationKeepingEnv("refueling", aircraft="nobody")
-    with pytest.raises(InputError, match="control_weight"):
-        StationKeepingEnv("refueling", control_weight=-1.0)
-    env = StationKeepingEnv("refueling", duration_s=0.5, agent_hz=120)
+        StationKeepingEnv(scenario="refueling", aircraft="nobody")
+    with pytest.raises(InputError, match="reward.action"):
+        StationKeepingEnv(reward={"action": -1.0})
+    with pytest.raises(InputError, match="sum to at most 1"):
+        StationKeepingEnv(reward={"position": 1.0, "velocity": 0.5})
+    with pytest.raises(InputError, match="unknown key 'weight'"):
+        StationKeepingEnv(reward={"weight": 1.0})
+    with pytest.raises(InputError, match="authority"):
+        StationKeepingEnv(authority=(0.5, 0.5, 0.5))
+    with pytest.raises(InputError, match="authority"):
+        StationKeepingEnv(authority=0.0)
+    with pytest.raises(InputError, match="no task named 'hover'"):
+        StationKeepingEnv("hover")
+    with pytest.raises(InputError, match="task, scenario: give one"):
+        StationKeepingEnv("station-keeping", scenario="formation")
+    with pytest.raises(InputError, match="render_mode"):
+        StationKeepingEnv(render_mode="human")
+    with pytest.raises(InputError, match="turbulence_severity"):
+        StationKeepingEnv(turbulence_severity=9)
+    env = StationKeepingEnv(scenario="refueling", duration_s=0.5, agent_hz=120)
     env.reset(seed=0)
     with pytest.raises(InputError, match="must be finite"):
         env.step(np.array([0.0, np.nan, 0.0, 0.5]))
     with pytest.raises(InputError, match=r"shape \(4,\)"):
         env.step(np.zeros(3))
     env.step(np.array([0.0, 0.0, 0.0, 0.5]))
-    assert env.flight.loop.steps == 1                           # 120 Hz: one simulation step per action
+    assert env.session.steps == 1                               # 120 Hz: one simulation step per action
     env.close()
 
 
@@ -308,7 +378,7 @@ def test_gymnasium_make_with_no_import_of_ours(tmp_path: Path) -> None:
     code = f"""
 import sys, gymnasium
 assert not [m for m in sys.modules if m.startswith("jsbsim_wake")]
-env = gymnasium.make({MODULE_ENV_ID!r}, scenario="refueling", duration_s=0.25)
+env = gymnasium.make({MODULE_ENV_ID!r}, duration_s=0.25)
 obs, info = env.reset(seed=3)
 obs, reward, terminated, truncated, info = env.step(env.action_space.sample())
 print(type(env.unwrapped).__name__, env.spec.id, obs.shape, obs.dtype, info["reason"])
@@ -316,12 +386,16 @@ env.close()
 """
     r = subprocess.run([sys.executable, "-c", code], cwd=tmp_path, capture_output=True, text=True, timeout=300)
     assert r.returncode == 0, r.stderr
-    assert r.stdout.split() == ["StationKeepingEnv", ENV_ID, "(19,)", "float32", "running"]
+    assert r.stdout.split() == ["StationKeepingEnv", ENV_ID, f"({N_OBS},)", "float32", "running"]
 
 
 def test_gymnasium_make_after_import_and_the_entry_point() -> None:
     env = gymnasium.make(ENV_ID, scenario="refueling", duration_s=0.25, aircraft="receiver")
     assert isinstance(env.unwrapped, StationKeepingEnv) and env.unwrapped.aircraft == "receiver"
+    env.close()
+    env = gymnasium.make(REFUELING_ENV_ID, duration_s=0.25)
+    assert env.unwrapped.task.name == "refueling-contact" and env.unwrapped.aircraft == "receiver"
+    assert env.unwrapped.agent_hz == 10.0 and env.metadata["render_fps"] == 10.0
     env.close()
     from importlib.metadata import entry_points
     ours = [e for e in entry_points(group="gymnasium.envs") if e.name == "jsbsim_wake"]
