@@ -64,7 +64,9 @@ def parse_args(argv: list[str] | None = None) -> argparse.Namespace:
     p.add_argument("--mode", default="absolute", choices=("absolute", "residual"))
     p.add_argument("--minutes", type=float, default=15.0, help="training wall-clock budget (default 15)")
     p.add_argument("--timesteps", type=int, default=20_000_000, help="training step cap (default: the budget rules)")
-    p.add_argument("--n-envs", type=int, default=2, help="environments in subprocesses (default 2)")
+    p.add_argument("--n-envs", type=int, default=2, help="environments (default 2)")
+    p.add_argument("--vec-env", default="subproc", choices=("subproc", "dummy"),
+                   help="subproc: each environment in its own process (default); dummy: all in this one")
     p.add_argument("--seed", type=int, default=0)
     p.add_argument("--out", type=Path, default=None, help="output folder (default runs/ppo-<task>-<mode>)")
     p.add_argument("--test-episodes", type=int, default=10, help="held-back test episodes (default 10)")
@@ -128,7 +130,7 @@ def main(argv: list[str] | None = None) -> int:
     kw.pop("task")
     test_duration = 5.0 if args.smoke else None
     venv = make_vec_env(env_id, n_envs=args.n_envs, seed=args.seed, env_kwargs=kw,
-                        vec_env_cls=SubprocVecEnv if args.n_envs > 1 else DummyVecEnv,
+                        vec_env_cls=SubprocVecEnv if args.n_envs > 1 and args.vec_env == "subproc" else DummyVecEnv,
                         monitor_dir=str(out / "monitor"),
                         monitor_kwargs={"info_keywords": ("rms_error_m", "termination")})
     use_norm = not args.no_vecnormalize

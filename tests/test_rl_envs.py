@@ -320,8 +320,9 @@ def test_a_termination_ends_the_episode_with_the_penalty_and_its_reason_recorded
     assert info["termination"] == "station_lost" and info["station_error_m"] > 10.0
     assert info["reason"].startswith("terminated: station lost"), info["reason"]
     remaining = 300 - n                                         # 30 s at 10 Hz
-    assert info["reward_terms"]["fault"] == -remaining
-    assert reward == pytest.approx(sum(info["reward_terms"].values())) and reward < -remaining
+    # the remaining steps at the worst cost, discounted at 0.99
+    assert info["reward_terms"]["fault"] == pytest.approx(-(1 - 0.99 ** remaining) / 0.01, rel=1e-12)
+    assert reward == pytest.approx(sum(info["reward_terms"].values())) and reward < -90
     with pytest.raises(InputError, match="episode is over"):
         env.step(dive)
     # the next episode records to its own file, ended by close()

@@ -15,7 +15,7 @@ def run(args: argparse.Namespace) -> int:
     from jsbsim_wake.errors import InputError
 
     if args.repeats is None:
-        args.repeats = DEFAULT_SWEEP_REPEATS if args.sweep is not None else DEFAULT_REPEATS
+        args.repeats = DEFAULT_SWEEP_REPEATS if args.sweep is not None or args.rl else DEFAULT_REPEATS
     if args.repeats < 1:
         raise InputError(f"--repeats: must be >= 1, got {args.repeats}")
     if args.coupling:
@@ -24,6 +24,8 @@ def run(args: argparse.Namespace) -> int:
         return _scaling(args)
     if args.sweep is not None:
         return _sweep(args)
+    if args.rl:
+        return _rl(args)
     if args.turbulence:
         from jsbsim_wake.bench import turbulence as tb
         r = tb.run(repeats=args.repeats)
@@ -108,6 +110,21 @@ def _sweep(args: argparse.Namespace) -> int:
     return 0
 
 
+def _rl(args: argparse.Namespace) -> int:
+    try:
+        from jsbsim_wake.rl import bench as rb
+    except ModuleNotFoundError as exc:
+        from jsbsim_wake.errors import InputError
+        raise InputError(f"--rl: needs the rl extra (pip install 'jsbsim-wake[rl]'): {exc}") from None
+    from jsbsim_wake.errors import InputError
+    from jsbsim_wake.rl.tasks import TASKS
+    if args.rl_task not in TASKS:
+        raise InputError(f"--rl-task: no task named {args.rl_task!r} (tasks: {', '.join(TASKS)})")
+    r = rb.vector_throughput(args.rl_task, repeats=args.repeats)
+    print(json.dumps({"rl": r.as_dict()}, indent=2) if args.json else rb.report(r))
+    return 0
+
+
 def _coupling(args: argparse.Namespace) -> int:
     from jsbsim_wake.bench import coupling as cb
     rows = cb.run(repeats=args.repeats, accuracy=not args.no_accuracy)
@@ -143,9 +160,13 @@ def register(sub: argparse._SubParsersAction) -> None:
                         "(default formation-map), each command in a fresh process")
     p.add_argument("--turbulence", action="store_true",
                    help="benchmark the shared turbulence field (generation, memory, per-aircraft step)")
+    p.add_argument("--rl", action="store_true",
+                   help="the RL environments: AsyncVectorEnv with 1 and 2 environments against the machine's "
+                        "parallel ceiling (two lone processes at once), interleaved")
+    p.add_argument("--rl-task", default="station-keeping", help="task of --rl (default station-keeping)")
     p.add_argument("--scenario", default="refueling", help="scenario of the co-simulation bench")
     p.add_argument("--repeats", type=int, default=None,
                    help=f"timing repeats, the median is reported (default {DEFAULT_REPEATS}, "
-                        f"{DEFAULT_SWEEP_REPEATS} with --sweep)")
+                        f"{DEFAULT_SWEEP_REPEATS} with --sweep or --rl)")
     p.add_argument("--no-accuracy", action="store_true", help="with --coupling: skip the error check")
     p.set_defaults(func=run)

@@ -20,8 +20,14 @@ as flown (clipped)::
   from the station) and is linear near it, which asks for precision.
 * A termination (:mod:`~jsbsim_wake.rl.termination`: a fault of the run, the
   station lost, an upset) adds ``-fault_penalty`` once.  The default
-  (``None``) charges every remaining step of the episode at the worst step
-  cost, 1, so that ending an episode early never pays, whatever the discount.
+  (``None``) charges the remaining n steps of the episode at the worst step
+  cost, 1, discounted by ``fault_discount`` (g, default 0.99):
+  ``(1 - g^n) / (1 - g)`` (n itself for g = 1).  Ending an episode early then
+  never pays a learner whose discount is g or less: flying on costs it at most
+  that much.  The default suits the usual discount 0.99; with a larger one,
+  set ``fault_discount`` to it (1: every remaining step, whatever the
+  discount).  An undiscounted penalty of hundreds, by contrast, swamps the
+  shaping terms in a learner's normalised returns and slows learning.
 
 ``info["reward_terms"]`` holds the four weighted terms (``position``,
 ``velocity``, ``action``, ``smooth``, each <= 0) and ``fault`` (the penalty,
@@ -60,7 +66,8 @@ class RewardWeights:
     smooth: float = 0.05                    #: weight of the mean squared action change (halved)
     position_scale_m: float = 2.0           #: error at which the position term is tanh(1) = 0.76, m
     velocity_scale_mps: float = 1.0         #: error rate at which the velocity term is tanh(1), m/s
-    fault_penalty: float | None = None      #: once, on a termination; None: 1 per remaining step
+    fault_penalty: float | None = None      #: once, on a termination; None: the discounted remaining steps
+    fault_discount: float = 0.99            #: the discount of the default penalty (<= 1)
 
     def __post_init__(self) -> None:
         for f in fields(self):
@@ -70,6 +77,8 @@ class RewardWeights:
             if isinstance(value, bool) or not isinstance(value, (int, float)) or not math.isfinite(value) \
                     or value < 0:
                 raise InputError(f"reward.{f.name}: must be a finite number >= 0, got {value!r}")
+        if self.fault_discount > 1.0:
+            raise InputError(f"reward.fault_discount: must be <= 1, got {self.fault_discount!r}")
         for name in ("position_scale_m", "velocity_scale_mps"):
             if getattr(self, name) <= 0:
                 raise InputError(f"reward.{name}: must be > 0, got {getattr(self, name)!r}")
@@ -97,4 +106,6 @@ class RewardWeights:
         """The penalty of a termination with ``remaining_steps`` environment steps left in the episode."""
         if self.fault_penalty is not None:
             return float(self.fault_penalty)
-        return float(max(remaining_steps, 1))
+        n = max(remaining_steps, 1)
+        g = self.fault_discount
+        return float(n) if g >= 1.0 else (1.0 - g ** n) / (1.0 - g)

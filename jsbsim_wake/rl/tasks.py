@@ -155,7 +155,7 @@ STATION_KEEPING = Task(
     agent_hz=20.0,
     authority_absolute=(0.3, 0.3, 0.3, 0.3),
     authority_residual=(0.1, 0.1, 0.1, 0.1),
-    reward=RewardWeights(position_scale_m=1.0, velocity_scale_mps=1.0),
+    reward=RewardWeights(position_scale_m=2.5, velocity_scale_mps=1.0),
     limits=EpisodeLimits(max_station_error_m=5.0),
 )
 
@@ -171,7 +171,7 @@ REFUELING_CONTACT = Task(
     agent_hz=10.0,
     authority_absolute=(0.5, 0.5, 0.5, 0.5),
     authority_residual=(0.2, 0.2, 0.2, 0.2),
-    reward=RewardWeights(position_scale_m=2.0, velocity_scale_mps=1.0),
+    reward=RewardWeights(position_scale_m=4.0, velocity_scale_mps=1.0),
     limits=EpisodeLimits(max_station_error_m=10.0),
 )
 
@@ -186,7 +186,7 @@ ECHELON = Task(
     agent_hz=20.0,
     authority_absolute=(0.3, 0.3, 0.3, 0.3),
     authority_residual=(0.1, 0.1, 0.1, 0.1),
-    reward=RewardWeights(position_scale_m=1.0, velocity_scale_mps=1.0),
+    reward=RewardWeights(position_scale_m=2.5, velocity_scale_mps=1.0),
     limits=EpisodeLimits(max_station_error_m=5.0),
 )
 
