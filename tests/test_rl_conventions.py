@@ -25,7 +25,7 @@ from pettingzoo.test import api_test, parallel_api_test  # noqa: E402
 
 from jsbsim_wake.rl import ENV_ID, REFUELING_ENV_ID, StationKeepingEnv, station_keeping_v0  # noqa: E402
 from jsbsim_wake.rl import render as rd  # noqa: E402
-from jsbsim_wake.sim.telemetry import AC  # noqa: E402
+from jsbsim_wake.telemetry import AC  # noqa: E402
 
 ROOT = Path(__file__).resolve().parents[1]
 

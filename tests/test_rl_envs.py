@@ -34,7 +34,7 @@ from jsbsim_wake.rl.kernels import scale_observations  # noqa: E402
 from jsbsim_wake.record.topics import AircraftTopic  # noqa: E402
 from jsbsim_wake.scenario import Turbulence  # noqa: E402
 from jsbsim_wake.sim.loop import StepLoop  # noqa: E402
-from jsbsim_wake.sim.telemetry import AC  # noqa: E402
+from jsbsim_wake.telemetry import AC  # noqa: E402
 
 README = Path(__file__).resolve().parents[1] / "README.md"
 DATA_TOPICS = ("/state", "/wake", "/autopilot")

@@ -18,7 +18,7 @@ from jsbsim_wake.physics.turbulence.shared import TurbulenceFieldMode  # noqa: E
 from jsbsim_wake.rl import TASKS, EpisodeLimits, StationKeepingEnv, Task, Termination  # noqa: E402
 from jsbsim_wake.rl.termination import classify_fault  # noqa: E402
 from jsbsim_wake.scenario import Turbulence, load_scenario  # noqa: E402
-from jsbsim_wake.sim.telemetry import AC  # noqa: E402
+from jsbsim_wake.telemetry import AC  # noqa: E402
 
 FREE = EpisodeLimits(max_station_error_m=1e6, max_roll_rad=10.0, max_pitch_error_rad=10.0)
 

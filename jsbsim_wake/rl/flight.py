@@ -38,7 +38,7 @@ from jsbsim_wake.rl.termination import EpisodeLimits, Termination, classify_faul
 from jsbsim_wake.scenario import Role
 from jsbsim_wake.session import Session
 from jsbsim_wake.sim.observation import N_CTRL
-from jsbsim_wake.sim.telemetry import AC
+from jsbsim_wake.telemetry import AC
 
 #: turbulence seeds are drawn below this (JSBSim adds the aircraft index to the seed)
 SEED_LIMIT = 2**31 - 1024

@@ -14,11 +14,10 @@ from enum import IntEnum
 import numpy as np
 from numba import njit
 
-from jsbsim_wake.control.kernel import relative_rate_mps
 from jsbsim_wake.rl.layout import OBS
 from jsbsim_wake.rl.reward import TERM
 from jsbsim_wake.sim.observation import N_CTRL
-from jsbsim_wake.sim.telemetry import AC
+from jsbsim_wake.telemetry import AC
 
 _TWO_PI = 2.0 * math.pi
 
@@ -58,7 +57,8 @@ def fill_observations(rows: np.ndarray, agents: np.ndarray, leaders: np.ndarray,
         o[OBS.ERR_X_M] = ex
         o[OBS.ERR_Y_M] = ey
         o[OBS.ERR_Z_M] = ez
-        vx, vy, vz = relative_rate_mps(rows, i, leaders[j])
+        # the read stage's relative rates (the agent's leader is its telemetry leader)
+        vx, vy, vz = r[AC.REL_X_RATE_MPS], r[AC.REL_Y_RATE_MPS], r[AC.REL_Z_RATE_MPS]
         cx = cy = cz = 0.0
         if period_s > 0.0:
             cx = (r[AC.CMD_X_M] - cmd_prev[j, 0]) / period_s

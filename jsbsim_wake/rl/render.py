@@ -31,7 +31,7 @@ from collections.abc import Sequence
 
 import numpy as np
 
-from jsbsim_wake.sim.telemetry import AC
+from jsbsim_wake.telemetry import AC
 
 BACKGROUND = (18, 22, 34)
 GRID = (40, 46, 64)
