@@ -1,6 +1,6 @@
 """Train a station keeper with Stable-Baselines3 PPO, then evaluate it on held-back seeds.
 
-One command (the ``train`` extra: ``pip install torch==2.13.0 && pip install -e '.[train]'``)::
+One command (the ``train`` extra: ``pip install -e '.[train]'``)::
 
     python examples/train_ppo.py --task station-keeping --mode absolute --minutes 15
 
@@ -112,7 +112,7 @@ def main(argv: list[str] | None = None) -> int:
         from stable_baselines3.common.env_util import make_vec_env
         from stable_baselines3.common.vec_env import DummyVecEnv, SubprocVecEnv, VecNormalize
     except ModuleNotFoundError as exc:
-        print(f"train_ppo: needs the train extra (pip install torch==2.13.0 && pip install -e '.[train]'): "
+        print(f"train_ppo: needs the train extra (pip install -e '.[train]'): "
               f"{exc}", file=sys.stderr)
         return 2
     from jsbsim_wake.rl.evaluate import builtin_results, evaluate, summarise
