@@ -159,9 +159,10 @@ def main(argv: list[str] | None = None) -> int:
         s = summarise(evaluate(policy, validation_seeds, **eval_kw))
         progress.append({"wall_min": (time.perf_counter() - t0) / 60, "timesteps": model.num_timesteps,
                          "rms_error_m": s["rms_error_m_mean"], "completed": s["completed"],
-                         "episodes": s["episodes"]})
+                         "episodes": s["episodes"], "flown_s": s["duration_s_mean"]})
         print(f"  {progress[-1]['wall_min']:5.1f} min {model.num_timesteps:9d} steps: validation RMS "
-              f"{s['rms_error_m_mean']:.3f} m ({s['completed']}/{s['episodes']} completed; built-in "
+              f"{s['rms_error_m_mean']:.3f} m ({s['completed']}/{s['episodes']} completed, "
+              f"{s['duration_s_mean']:.1f} s flown; built-in "
               f"{builtin_validation['rms_error_m_mean']:.3f} m)", flush=True)
 
     class Budget(BaseCallback):
@@ -211,7 +212,7 @@ def main(argv: list[str] | None = None) -> int:
             w.writerow([a.seed, f"{a.rms_error_m:.4f}", f"{a.max_error_m:.4f}", a.termination or "",
                         f"{b.rms_error_m:.4f}", f"{b.max_error_m:.4f}", f"{r:.3f}"])
     with (out / "progress.csv").open("w", newline="") as f:
-        w = csv.DictWriter(f, fieldnames=["wall_min", "timesteps", "rms_error_m", "completed", "episodes"])
+        w = csv.DictWriter(f, fieldnames=["wall_min", "timesteps", "rms_error_m", "completed", "episodes", "flown_s"])
         w.writeheader()
         w.writerows(progress)
     plot_learning_curve(out, progress, builtin_validation["rms_error_m_mean"], title=f"PPO {args.task} {args.mode}")
@@ -271,7 +272,14 @@ def plot_learning_curve(out: Path, progress: list[dict], builtin_rms_m: float, t
                        label="PPO (deterministic)")
     ax[2].axhline(builtin_rms_m, color="k", ls="--", label="built-in autopilot")
     ax[2].set(xlabel="wall-clock minutes", ylabel="RMS station error, m", title="validation seeds")
-    ax[2].legend()
+    ax[2].legend(loc="upper left")
+    if progress:
+        # a terminated episode's RMS is over the seconds it flew: show them beside it
+        ax2b = ax[2].twinx()
+        ax2b.plot([p["wall_min"] for p in progress], [p["flown_s"] for p in progress], "s:", color="tab:green",
+                  ms=3)
+        ax2b.set_ylabel("seconds flown (mean)", color="tab:green")
+        ax2b.set_ylim(0, None)
     fig.suptitle(title)
     fig.tight_layout()
     fig.savefig(out / "learning_curve.png", dpi=110)

@@ -89,4 +89,5 @@ def summarise(results: list[EpisodeResult]) -> dict[str, Any]:
             "rms_error_m_mean": float(rms.mean()) if len(rms) else math.nan,
             "rms_error_m_max": float(rms.max()) if len(rms) else math.nan,
             "rms_error_m_min": float(rms.min()) if len(rms) else math.nan,
-            "return_mean": float(np.mean([r.episode_return for r in results])) if results else math.nan}
+            "return_mean": float(np.mean([r.episode_return for r in results])) if results else math.nan,
+            "duration_s_mean": float(np.mean([r.duration_s for r in results])) if results else math.nan}
