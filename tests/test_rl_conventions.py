@@ -95,7 +95,7 @@ def test_record_video_writes_the_episode(tmp_path: Path) -> None:
     from gymnasium.wrappers import RecordVideo
 
     env = RecordVideo(gymnasium.make(REFUELING_ENV_ID, render_mode="rgb_array", duration_s=2.0),
-                      video_folder=str(tmp_path), episode_trigger=lambda e: True, disable_logger=True)
+                      video_folder=str(tmp_path / "videos"), episode_trigger=lambda e: True, disable_logger=True)
     env.reset(seed=1)
     done, steps = False, 0
     while not done:
@@ -103,7 +103,7 @@ def test_record_video_writes_the_episode(tmp_path: Path) -> None:
         done = terminated or truncated
         steps += 1
     env.close()
-    videos = sorted(tmp_path.glob("*.mp4"))
+    videos = sorted((tmp_path / "videos").glob("*.mp4"))
     assert len(videos) == 1 and steps == 20                      # 2 s at 10 Hz
     frames = iio.imread(videos[0], plugin="pyav") if _has_pyav() else _frames_ffmpeg(videos[0])
     assert len(frames) == steps + 1 and frames[0].shape[:2] == (200, 600)
