@@ -79,6 +79,7 @@ def parse_args(argv: list[str] | None = None) -> argparse.Namespace:
     p.add_argument("--learning-rate", type=float, default=None)
     p.add_argument("--log-std-init", type=float, default=None)
     p.add_argument("--smoke", action="store_true", help="a few thousand steps, two short test episodes (CI)")
+    p.add_argument("--replot", action="store_true", help="only draw --out's learning_curve.png again from its files")
     args = p.parse_args(argv)
     if args.n_envs < 1 or args.minutes <= 0 or args.timesteps < 1 or args.test_episodes < 1:
         p.error("--n-envs, --minutes, --timesteps and --test-episodes must be positive")
@@ -105,6 +106,8 @@ def env_kwargs(args: argparse.Namespace, duration_s: float | None = None) -> dic
 
 def main(argv: list[str] | None = None) -> int:
     args = parse_args(argv)
+    if args.replot:
+        return replot(args.out)
     try:
         import torch
         from stable_baselines3 import PPO
@@ -215,7 +218,8 @@ def main(argv: list[str] | None = None) -> int:
         w = csv.DictWriter(f, fieldnames=["wall_min", "timesteps", "rms_error_m", "completed", "episodes", "flown_s"])
         w.writeheader()
         w.writerows(progress)
-    plot_learning_curve(out, progress, builtin_validation["rms_error_m_mean"], title=f"PPO {args.task} {args.mode}")
+    plot_learning_curve(out, progress, builtin_validation["rms_error_m_mean"], title=f"PPO {args.task} {args.mode}",
+                        agent_hz=decision_hz(args))
     t, b = report["trained"], report["builtin"]
     print(f"trained {model.num_timesteps} steps in {train_s / 60:.1f} min ({report['steps_per_s']:.0f} steps/s)")
     print(f"test seeds {test_seeds[0]}..{test_seeds[-1]}: RMS station error trained {t['rms_error_m_mean']:.3f} m "
@@ -240,7 +244,32 @@ def _monitor_episodes(folder: Path) -> dict[str, np.ndarray]:
     return {"r": col("r"), "l": col("l"), "t": col("t"), "rms": col("rms_error_m"), "terminated": ended}
 
 
-def plot_learning_curve(out: Path, progress: list[dict], builtin_rms_m: float, title: str) -> None:
+def decision_hz(args: argparse.Namespace) -> float:
+    """The environments' decision rate (the task's unless overridden), Hz."""
+    from jsbsim_wake.rl.tasks import TASKS
+    return float(args.agent_hz if args.agent_hz is not None else TASKS[args.task].agent_hz)
+
+
+def replot(out: Path) -> int:
+    """Draw ``out``'s learning_curve.png again from its monitor files, progress.csv and evaluation.json."""
+    missing = [name for name in ("evaluation.json", "progress.csv", "monitor") if not (out / name).exists()]
+    if missing:
+        print(f"train_ppo: --replot: {out} has no {missing[0]} (not a finished run's folder)", file=sys.stderr)
+        return 2
+    report = json.loads((out / "evaluation.json").read_text())
+    with (out / "progress.csv").open() as f:
+        progress = [{k: float(v) for k, v in row.items() if v not in ("", None)} for row in csv.DictReader(f)]
+    from jsbsim_wake.rl.tasks import TASKS
+    hz = report["env_kwargs"].get("agent_hz") or TASKS[report["task"]].agent_hz
+    plot_learning_curve(out, progress, report["builtin_validation"]["rms_error_m_mean"],
+                        title=f"PPO {report['task']} {report['mode']}", agent_hz=float(hz))
+    print(f"wrote {out}/learning_curve.png")
+    return 0
+
+
+def plot_learning_curve(out: Path, progress: list[dict], builtin_rms_m: float, title: str,
+                        agent_hz: float) -> None:
+    """Training returns, seconds flown and RMS against steps; validation RMS against minutes."""
     import matplotlib
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
@@ -259,6 +288,12 @@ def plot_learning_curve(out: Path, progress: list[dict], builtin_rms_m: float, t
         n = len(smooth(ep["r"]))
         ax[0].plot(steps, ep["r"], ".", ms=2, alpha=0.3, color="tab:blue")
         ax[0].plot(steps[len(steps) - n:], smooth(ep["r"]), color="tab:blue")
+        # the monitor's returns are undiscounted: an episode that flies longer off station can return less
+        # while the discounted objective improves, so show how long the episodes last beside them
+        ax0b = ax[0].twinx()
+        ax0b.plot(steps[len(steps) - n:], smooth(ep["l"] / agent_hz), color="tab:green", lw=1)
+        ax0b.set_ylabel("seconds flown", color="tab:green")
+        ax0b.set_ylim(0, None)
         ax[1].semilogy(steps, ep["rms"], ".", ms=2, alpha=0.3, color="tab:orange")
         ax[1].semilogy(steps[len(steps) - n:], smooth(ep["rms"]), color="tab:orange", label="RMS |e|")
         ax1b = ax[1].twinx()
@@ -273,7 +308,7 @@ def plot_learning_curve(out: Path, progress: list[dict], builtin_rms_m: float, t
     ax[2].axhline(builtin_rms_m, color="k", ls="--", label="built-in autopilot")
     ax[2].set(xlabel="wall-clock minutes", ylabel="RMS station error, m", title="validation seeds")
     ax[2].legend(loc="upper left")
-    if progress:
+    if progress and all("flown_s" in p for p in progress):
         # a terminated episode's RMS is over the seconds it flew: show them beside it
         ax2b = ax[2].twinx()
         ax2b.plot([p["wall_min"] for p in progress], [p["flown_s"] for p in progress], "s:", color="tab:green",
