@@ -307,14 +307,14 @@ def plot_learning_curve(out: Path, progress: list[dict], builtin_rms_m: float, t
                        label="PPO (deterministic)")
     ax[2].axhline(builtin_rms_m, color="k", ls="--", label="built-in autopilot")
     ax[2].set(xlabel="wall-clock minutes", ylabel="RMS station error, m", title="validation seeds")
-    ax[2].legend(loc="upper left")
+    ax[2].legend(loc="upper center", bbox_to_anchor=(0.5, -0.16), ncol=2, fontsize=8, frameon=False)
     if progress and all("flown_s" in p for p in progress):
         # a terminated episode's RMS is over the seconds it flew: show them beside it
         ax2b = ax[2].twinx()
         ax2b.plot([p["wall_min"] for p in progress], [p["flown_s"] for p in progress], "s:", color="tab:green",
                   ms=3)
         ax2b.set_ylabel("seconds flown (mean)", color="tab:green")
-        ax2b.set_ylim(0, None)
+        ax2b.set_ylim(0, 1.15 * max(p["flown_s"] for p in progress))
     fig.suptitle(title)
     fig.tight_layout()
     fig.savefig(out / "learning_curve.png", dpi=110)
