@@ -279,3 +279,35 @@ def test_without_foxglove_nothing_of_it_is_imported():
             "assert not bad, bad\n")
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=120)
     assert out.returncode == 0, out.stderr
+
+
+def test_a_live_path_mode_run_serves_the_vortices_as_recorded(tmp_path):
+    """Issue 23: /aircraft/<name>/vortices and /scene/vortices, live, byte for byte the recording's."""
+    port = free_port(socket.SOCK_STREAM)
+    out = tmp_path / "approach.mcap"
+    run = subprocess.Popen(cli("run", "approach", "--duration", "4", "--speed", "2", "--out", str(out),
+                               "--foxglove", f"127.0.0.1:{port}"),
+                           stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    try:
+        deadline = time.monotonic() + 240
+        session = Session()
+        with connect_when_up(f"ws://127.0.0.1:{port}", deadline) as ws:
+            handshake(ws, session, {"/scene/vortices", "/aircraft/heavy/vortices"}, deadline)
+            subscriptions = subscribe_all(ws, session)
+            receive_until_closed(ws, session, subscriptions, deadline)
+        stdout, stderr = run.communicate(timeout=60)
+    finally:
+        run.kill()
+    assert run.returncode == 0, stderr
+    recorded, schemas = _mcap_messages(out)
+    advertised = {c["topic"]: c for c in session.channels.values()}
+    for topic in ("/aircraft/heavy/vortices", "/aircraft/follower/vortices", "/scene/vortices"):
+        assert topic in advertised and topic in recorded
+        assert advertised[topic]["schemaName"] == schemas[topic].name
+        live = session.messages.get(topic, [])
+        assert len(live) >= 2, topic
+        for log_ns, data in live:
+            assert [data] == recorded[topic][log_ns]
+    scene = json.loads(session.messages["/scene/vortices"][-1][1])
+    lines = [line for e in scene["entities"] for line in e["lines"]]
+    assert len(lines) == 4 and all(len(line["colors"]) == len(line["points"]) > 100 for line in lines)

@@ -113,3 +113,29 @@ def test_the_short_wake_scenarios_keep_the_rigid_motion():
     assert sc.wake_path.history_s == 3.0
     assert replace(sc.wake_path, ground=True).pair_motion(False)
     assert load_scenario("approach").wake_path.history_s == 180.0
+
+
+def test_with_the_shared_field_on_and_no_edr_the_wake_decays_with_the_fields_eps():
+    """eps of the weather decay from the shared field's intensity (eps = 0.7118 sigma^3 / L, the
+    von Karman inertial subrange) when the scenario gives no edr_m2_s3, at the formation's altitude."""
+    import tomllib
+
+    from jsbsim_wake.physics.edr import VON_KARMAN_EDR_FACTOR
+    from jsbsim_wake.scenario import bundled_scenarios, parse_scenario
+    text = bundled_scenarios()["approach"].read_text()
+    assert "edr_m2_s3 = 1e-4" in text
+    text = text.replace("edr_m2_s3 = 1e-4", 'turbulence_field = "shared"\nturbulence_severity = 3\n'
+                                           "turbulence_wind_20ft_mps = 15.0\nseed = 5")
+    text = text.replace('turbulence = "none"\n', "")
+    sc = parse_scenario(tomllib.loads(text), name="approach-shared")
+    assert sc.atmosphere.edr_m2_s3 is None
+    loop = StepLoop(sc, RunOptions(duration_s=0.5))
+    assert loop.start(), loop.reason
+    try:
+        eps = loop.sim.ambient.edr_m2_s3
+        intensity = sc.atmosphere.shared_turbulence().intensity(sc.origin_alt_m)
+        want = sum(VON_KARMAN_EDR_FACTOR * s ** 3 / L for s, L in zip(intensity.sigma_mps, intensity.length_m)) / 3
+        assert eps > 0.0 and eps == pytest.approx(want, rel=1e-12)
+        assert loop.sim._path.transport.decay_code == 2          # the weather law, driven by it
+    finally:
+        loop.finish()

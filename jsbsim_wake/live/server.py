@@ -146,10 +146,11 @@ def _declare_channels(hello: dict[str, Any], context: Any) -> tuple[list[Any], A
         channels.append(foxglove.Channel(topic, message_encoding=message_encoding(SchemaName(schema)),
                                          schema=foxglove.Schema(name=name, encoding=encoding, data=data),
                                          context=context).base)
-    # issue 23: the path wake's centrelines (declared for every aircraft; straight mode sends none)
+    # issue 23: the path wake's centrelines (path mode only, as in the recording)
     from jsbsim_wake.record import vortices
+    wanted = bool(hello.get("vortices", False))
     for topic, schema in ([(vortices.vortices_topic(n), SchemaName.VORTICES) for n in layout.names]
-                          + [(vortices.SCENE_VORTICES_TOPIC, SchemaName.SCENE_UPDATE)]):
+                          + [(vortices.SCENE_VORTICES_TOPIC, SchemaName.SCENE_UPDATE)]) if wanted else []:
         name, encoding, data = schema_record(schema)
         VORTEX_CHANNELS[topic] = len(channels)
         channels.append(foxglove.Channel(topic, message_encoding=message_encoding(schema),
@@ -204,8 +205,9 @@ def _serve_run(stdin: BinaryIO, channels: list[Any], encoder: Any, layout: Any) 
                 index = VORTEX_CHANNELS.get(vortices.vortices_topic(name))
                 if index is not None:
                     channels[index].log(vortices.encode(t_ns, fields), t_ns, None)
-            channels[VORTEX_CHANNELS[vortices.SCENE_VORTICES_TOPIC]].log(
-                vortices.scene_update(t_ns, doc["generators"]), t_ns, None)
+            scene = VORTEX_CHANNELS.get(vortices.SCENE_VORTICES_TOPIC)
+            if scene is not None:
+                channels[scene].log(vortices.scene_update(t_ns, doc["generators"]), t_ns, None)
 
 
 def main() -> int:

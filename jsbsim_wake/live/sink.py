@@ -137,7 +137,7 @@ class LiveSink:
 
     @classmethod
     def open(cls, config: LiveConfig, *, telemetry: Telemetry, metadata: RunMetadata, dt_s: float,
-             process: LiveProcess | None = None) -> "LiveSink":
+             process: LiveProcess | None = None, vortices: bool = False) -> "LiveSink":
         """Start the server process and wait until it listens with every channel declared.
 
         ``metadata`` gives the start time (message log times are
@@ -147,17 +147,18 @@ class LiveSink:
         host is not this machine's) or an aircraft name cannot be a topic, and
         :class:`RunFault` when the server process does not start.  ``process``,
         started earlier with :class:`LiveProcess`, is used (or stopped, on
-        error) instead of starting one now.
+        error) instead of starting one now.  ``vortices``: declare the path wake's
+        ``/aircraft/<name>/vortices`` and ``/scene/vortices`` (path mode), as the recording has them.
         """
         try:
-            return cls._open(config, telemetry, metadata, dt_s, process)
+            return cls._open(config, telemetry, metadata, dt_s, process, vortices)
         finally:
             if process is not None:
                 process.close()      # a no-op once _open has taken it
 
     @classmethod
     def _open(cls, config: LiveConfig, telemetry: Telemetry, metadata: RunMetadata, dt_s: float,
-              process: LiveProcess | None) -> "LiveSink":
+              process: LiveProcess | None, vortices: bool = False) -> "LiveSink":
         _require_sdk()
         for name in telemetry.names:
             if not _NAME.match(name):
@@ -173,6 +174,7 @@ class LiveSink:
             "phase_names": {k: list(v) for k, v in metadata.phase_names.items()},
             # a block's first row is a visual row, as the recorder's (every k-th step from the first)
             "visual_every": block_rows(dt_s, config.rate_hz),
+            "vortices": bool(vortices),
         }
         child = start_child("jsbsim_wake.live.server") if process is None else process._take()
         try:

@@ -227,7 +227,8 @@ class StepLoop:
                            phase_names={n: tuple(s.phase_names) for n, s in self.trailer_scripts.items()})
         try:
             self._live = LiveSink.open(self.options.live, telemetry=self.sim.telemetry, metadata=meta,
-                                       dt_s=sc.dt_s, process=self._live_process)
+                                       dt_s=sc.dt_s, process=self._live_process,
+                                       vortices=self.sim.path_config is not None)
         except BaseException:
             if self._writer is not None:
                 self._writer.close()
