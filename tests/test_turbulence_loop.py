@@ -47,7 +47,7 @@ class CalmField(StepLoop):
 
     def _build_turbulence(self):
         bridge = super()._build_turbulence()
-        bridge.shared.field.values[:] = 0.0
+        bridge.field.values[:] = 0.0       # _build_turbulence returns the SharedTurbulence itself (i22)
         return bridge
 
 
