@@ -154,12 +154,6 @@ class P:
     P_RAD_S = Prop("velocities/p-rad_sec", Unit.RAD_S, _R, "body roll rate (w.r.t. ECEF), body x")
     Q_RAD_S = Prop("velocities/q-rad_sec", Unit.RAD_S, _R, "body pitch rate, body y")
     R_RAD_S = Prop("velocities/r-rad_sec", Unit.RAD_S, _R, "body yaw rate, body z")
-    P_AERO_RAD_S = Prop("velocities/p-aero-rad_sec", Unit.RAD_S, _R,
-                        "roll rate relative to the air (p - turbulence p)")
-    Q_AERO_RAD_S = Prop("velocities/q-aero-rad_sec", Unit.RAD_S, _R,
-                        "pitch rate relative to the air")
-    R_AERO_RAD_S = Prop("velocities/r-aero-rad_sec", Unit.RAD_S, _R,
-                        "yaw rate relative to the air")
 
     # --- attitude and air data -----------------------------------------------
     PHI_RAD = Prop("attitude/phi-rad", Unit.RAD, _R, "roll angle (3-2-1 Euler)")
@@ -169,25 +163,13 @@ class P:
     BETA_RAD = Prop("aero/beta-rad", Unit.RAD, _R, "sideslip angle")
     QBAR_PSF = Prop("aero/qbar-psf", Unit.PSF, _R, "dynamic pressure")
     B_OVER_2V_S = Prop("aero/bi2vel", Unit.S, _R, "span / (2 true airspeed)")
-    C_OVER_2V_S = Prop("aero/ci2vel", Unit.S, _R, "chord / (2 true airspeed)")
     RHO_SLUG_FT3 = Prop("atmosphere/rho-slugs_ft3", Unit.SLUG_FT3, _R, "air density")
 
     # --- aerodynamic forces and moments --------------------------------------
-    F_WIND_X_AERO_LBF = Prop("forces/fwx-aero-lbs", Unit.LBF, _R,
-                             "drag (JSBSim's DRAG axis total, positive aft)")
-    F_WIND_Y_AERO_LBF = Prop("forces/fwy-aero-lbs", Unit.LBF, _R,
-                             "side force (SIDE axis total, positive right)")
     F_WIND_Z_AERO_LBF = Prop("forces/fwz-aero-lbs", Unit.LBF, _R,
                              "lift (LIFT axis total, positive up: fwz = +lift)")
-    F_BODY_X_AERO_LBF = Prop("forces/fbx-aero-lbs", Unit.LBF, _R, "aero force, body x")
-    F_BODY_Y_AERO_LBF = Prop("forces/fby-aero-lbs", Unit.LBF, _R, "aero force, body y")
-    F_BODY_Z_AERO_LBF = Prop("forces/fbz-aero-lbs", Unit.LBF, _R, "aero force, body z")
     L_AERO_LBFFT = Prop("moments/l-aero-lbsft", Unit.LBF_FT, _R,
                         "aero rolling moment about the c.g., body x")
-    M_AERO_LBFFT = Prop("moments/m-aero-lbsft", Unit.LBF_FT, _R,
-                        "aero pitching moment about the c.g., body y")
-    N_AERO_LBFFT = Prop("moments/n-aero-lbsft", Unit.LBF_FT, _R,
-                        "aero yawing moment about the c.g., body z")
 
     # --- geometry ------------------------------------------------------------
     SPAN_FT = Prop("metrics/bw-ft", Unit.FT, _R, "wing span")
@@ -208,10 +190,6 @@ class P:
                         "throttle command of engine i, 0..1")
     PITCH_TRIM_CMD = Prop("fcs/pitch-trim-cmd-norm", Unit.NORM, _RW, "pitch trim (JSBSim's trim sets it)",
                           required=False)
-    ROLL_TRIM_CMD = Prop("fcs/roll-trim-cmd-norm", Unit.NORM, _RW, "roll trim (JSBSim's trim sets it)",
-                         required=False)
-    YAW_TRIM_CMD = Prop("fcs/yaw-trim-cmd-norm", Unit.NORM, _RW, "yaw trim (JSBSim's trim sets it)",
-                        required=False)
     GEAR_CMD = Prop("gear/gear-cmd-norm", Unit.NORM, _RW, "landing gear command, 0 up .. 1 down",
                     required=False)
     MIXTURE_CMD = Prop("fcs/mixture-cmd-norm[{i}]", Unit.NORM, _RW,
@@ -242,12 +220,6 @@ class P:
                           "gust, north: the wake's effective-wind channel (survives run_ic)")
     GUST_EAST_FPS = Prop("atmosphere/gust-east-fps", Unit.FT_S, _RW, "gust, east")
     GUST_DOWN_FPS = Prop("atmosphere/gust-down-fps", Unit.FT_S, _RW, "gust, down")
-    TOTAL_WIND_NORTH_FPS = Prop("atmosphere/total-wind-north-fps", Unit.FT_S, _R,
-                                "wind + gust + turbulence, north")
-    TOTAL_WIND_EAST_FPS = Prop("atmosphere/total-wind-east-fps", Unit.FT_S, _R,
-                               "wind + gust + turbulence, east")
-    TOTAL_WIND_DOWN_FPS = Prop("atmosphere/total-wind-down-fps", Unit.FT_S, _R,
-                               "wind + gust + turbulence, down")
     TURB_TYPE = Prop("atmosphere/turb-type", Unit.FLAG, _RW,
                      "turbulence model: 0 none, 1 standard, 2 culp, 3 milspec, 4 tustin")
     TURB_SEVERITY = Prop("atmosphere/turbulence/milspec/severity", Unit.FLAG, _RW,
@@ -256,8 +228,6 @@ class P:
                               Unit.FT_S, _RW, "MIL-spec wind speed at 20 ft AGL")
     P_TURB_RAD_S = Prop("atmosphere/p-turb-rad_sec", Unit.RAD_S, _R,
                         "turbulence roll rate (getter only in JSBSim 1.3.3)")
-    Q_TURB_RAD_S = Prop("atmosphere/q-turb-rad_sec", Unit.RAD_S, _R, "turbulence pitch rate")
-    R_TURB_RAD_S = Prop("atmosphere/r-turb-rad_sec", Unit.RAD_S, _R, "turbulence yaw rate")
 
     # --- the wake's rate inputs (wake-aware models only) ---------------------
     WAKE_P_EFF_RAD_S = Prop("wake/p-eff-rad_sec", Unit.RAD_S, _RW,
@@ -267,12 +237,6 @@ class P:
                             "effective air pitch rate of the wake, body y", required=False)
     WAKE_R_EFF_RAD_S = Prop("wake/r-eff-rad_sec", Unit.RAD_S, _RW,
                             "effective air yaw rate of the wake, body z", required=False)
-    WAKE_P_AERO_RAD_S = Prop("wake/p-aero-rad_sec", Unit.RAD_S, _R,
-                             "roll rate the aerodynamics sees: p_aero - p_eff", required=False)
-    WAKE_Q_AERO_RAD_S = Prop("wake/q-aero-rad_sec", Unit.RAD_S, _R,
-                             "pitch rate the aerodynamics sees: q_aero - q_eff", required=False)
-    WAKE_R_AERO_RAD_S = Prop("wake/r-aero-rad_sec", Unit.RAD_S, _R,
-                             "yaw rate the aerodynamics sees: r_aero - r_eff", required=False)
 
     # --- initial conditions ----------------------------------------------------
     IC_LAT_GEOD_RAD = Prop("ic/lat-geod-rad", Unit.RAD, _RW, "initial geodetic latitude")
