@@ -10,10 +10,15 @@ from pathlib import Path
 
 
 def run(args: argparse.Namespace) -> int:
+    from jsbsim_wake.cli.flags import with_flags
+    from jsbsim_wake.errors import InputError
     from jsbsim_wake.paper import reproduce
 
     outdir = Path(args.outdir)
-    reproduce.check_options(outdir, args.points)
+    try:
+        reproduce.check_options(outdir, args.points)
+    except InputError as exc:
+        raise with_flags(exc, {"n_points": "--points"}) from None
     return reproduce.run(outdir, args.points)
 
 

@@ -10,12 +10,13 @@ the socket and exits with status 130.
 from __future__ import annotations
 
 import argparse
+import math
 import sys
 
 from jsbsim_wake.cli.mavlink_args import add_mavlink_arguments, flag_names, mavlink_config
 from jsbsim_wake.errors import InputError
 from jsbsim_wake.mavlink.recorded_params import RecordedParameters
-from jsbsim_wake.mavlink.replay import RunReplay, parse_speed, recorded_sysids, stream_replay
+from jsbsim_wake.mavlink.replay import RunReplay, recorded_sysids, stream_replay
 from jsbsim_wake.record.reader import load_run
 
 #: Exit status after Ctrl-C (128 + SIGINT), as the dispatcher uses.
@@ -70,3 +71,14 @@ def register(sub: argparse._SubParsersAction) -> None:
                    help="simulated seconds per wall second (default 1 = real time; 0 = as fast as possible)")
     add_mavlink_arguments(p, url_required=True)
     p.set_defaults(func=run)
+
+
+def parse_speed(text: str) -> float:
+    """``--speed`` value: simulated seconds per wall second, or 0 for as fast as possible."""
+    try:
+        speed = float(text)
+    except ValueError:
+        raise InputError(f"--speed {text!r}: not a number") from None
+    if not (math.isfinite(speed) and speed >= 0.0):
+        raise InputError(f"--speed {text!r}: must be a finite number >= 0 (0 = as fast as possible)")
+    return speed

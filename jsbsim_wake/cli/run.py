@@ -55,10 +55,11 @@ _FLAGS = {"duration_s": "--duration", "speed": "--speed", "record_rate_hz": "--r
 
 def _flag_names(exc: InputError) -> InputError:
     """``exc`` with a leading library argument name replaced by the command-line flag."""
+    from jsbsim_wake.cli.flags import with_flags
     from jsbsim_wake.cli.mavlink_args import flag_names
 
-    head, sep, rest = str(exc).partition(":")
-    return InputError(f"{_FLAGS[head]}{sep}{rest}") if sep and head in _FLAGS else flag_names(exc)
+    renamed = with_flags(exc, _FLAGS)
+    return renamed if renamed is not exc else flag_names(exc)
 
 
 def run(args: argparse.Namespace) -> int:

@@ -60,7 +60,13 @@ def _wilson(k: float, n: int, z: float = 1.96) -> tuple[float, float]:
     return max(0.0, c - h), min(1.0, c + h)
 
 
+#: the sweep library's names of its options (its InputError messages start with them) -> this command's flags
+_FLAGS = {"scheduler": "--scheduler", "out_dir": "--out", "workers": "--workers", "limit": "--limit",
+          "worker_wait_s": "--worker-wait"}
+
+
 def sweep(args: argparse.Namespace) -> int:
+    from jsbsim_wake.cli.flags import with_flags
     from jsbsim_wake.errors import InputError
     from jsbsim_wake.outputs import check_dir
     from jsbsim_wake.sweep import ExecOptions, load_sweep, run_sweep
@@ -76,7 +82,10 @@ def sweep(args: argparse.Namespace) -> int:
                           scheduler=args.scheduler, limit=args.limit,
                           progress=sys.stderr.isatty() and not args.quiet,
                           worker_wait_s=args.worker_wait)
-    result = run_sweep(spec, options)
+    try:
+        result = run_sweep(spec, options)
+    except InputError as exc:
+        raise with_flags(exc, _FLAGS) from None
     if not args.quiet:
         print("\n".join(_summary_lines(result)))
     if result.n_failed:

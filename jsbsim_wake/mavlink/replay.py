@@ -199,17 +199,6 @@ class RunReplay:
                 yield self.telemetry
 
 
-def parse_speed(text: str) -> float:
-    """``--speed`` value: simulated seconds per wall second, or 0 for as fast as possible."""
-    try:
-        speed = float(text)
-    except ValueError:
-        raise InputError(f"--speed {text!r}: not a number") from None
-    if not (math.isfinite(speed) and speed >= 0.0):
-        raise InputError(f"--speed {text!r}: must be a finite number >= 0 (0 = as fast as possible)")
-    return speed
-
-
 @dataclass(frozen=True)
 class ReplayResult:
     """What a replay did."""

@@ -19,7 +19,7 @@ DEFAULT_POINTS = 501
 def check_options(outdir: Path, n_points: int) -> None:
     """Raise InputError for a bad option or an OUTDIR that cannot be written (before any work)."""
     if n_points < 5:
-        raise InputError(f"--points: must be >= 5, got {n_points}")
+        raise InputError(f"n_points: must be >= 5, got {n_points}")
     if outdir.exists() and not outdir.is_dir():
         raise InputError(f"OUTDIR: '{outdir}' exists and is not a directory")
     check_dir(outdir, "OUTDIR")

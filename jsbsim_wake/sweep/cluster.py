@@ -36,7 +36,7 @@ def normalise_address(address: str) -> str:
     try:
         scheme, loc = parse_address(address if "://" in address else f"tcp://{address}")
     except ValueError as exc:
-        raise InputError(f"--scheduler {address!r}: not an address ({exc})") from None
+        raise InputError(f"scheduler {address!r}: not an address ({exc})") from None
     return f"{scheme}://{loc}"
 
 
@@ -45,18 +45,18 @@ def _tcp_reachable(address: str, loc: str) -> None:
     try:
         host, port = parse_host_port(loc)
     except ValueError as exc:
-        raise InputError(f"--scheduler {address}: not HOST:PORT ({exc})") from None
+        raise InputError(f"scheduler {address}: not HOST:PORT ({exc})") from None
     try:
         with socket.create_connection((host, port), timeout=CONNECT_TIMEOUT_S):
             pass
     except TimeoutError:
-        raise InputError(f"--scheduler {address}: no connection within {CONNECT_TIMEOUT_S:.0f} s "
+        raise InputError(f"scheduler {address}: no connection within {CONNECT_TIMEOUT_S:.0f} s "
                          "(host unreachable or a firewall drops the packets)") from None
     except ConnectionRefusedError:
-        raise InputError(f"--scheduler {address}: connection refused (nothing listens on that "
+        raise InputError(f"scheduler {address}: connection refused (nothing listens on that "
                          "port)") from None
     except OSError as exc:
-        raise InputError(f"--scheduler {address}: cannot connect ({exc.strerror or exc})") from None
+        raise InputError(f"scheduler {address}: cannot connect ({exc.strerror or exc})") from None
 
 
 async def _identity(address: str, connection_args: dict[str, Any]) -> Any:
@@ -85,22 +85,22 @@ def check_scheduler(address: str) -> str:
     try:
         reply = asyncio.run(bounded())
     except (TimeoutError, asyncio.TimeoutError):
-        raise InputError(f"--scheduler {address}: accepted the connection but did not answer Dask's "
+        raise InputError(f"scheduler {address}: accepted the connection but did not answer Dask's "
                          f"handshake within {HANDSHAKE_TIMEOUT_S:.0f} s (not a Dask scheduler port? "
                          "the scheduler listens on 8786 by default, its dashboard on 8787)") from None
     except OSError as exc:
-        raise InputError(f"--scheduler {address}: the connection failed during Dask's handshake "
+        raise InputError(f"scheduler {address}: the connection failed during Dask's handshake "
                          f"({type(exc).__name__}: {exc})".replace("\n", " ")) from None
     except Exception as exc:  # noqa: BLE001 - whatever another protocol's bytes make of Dask's reader
         # e.g. "HTTP/1.1 400" read as the length of a Dask frame: an allocation of exbibytes
         text = ("its reply does not start with a Dask frame header" if isinstance(exc, MemoryError)
                 else f"{type(exc).__name__}: {str(exc).replace(chr(10), ' ')[:120]}")
-        raise InputError(f"--scheduler {address}: answered in another protocol, not Dask's "
+        raise InputError(f"scheduler {address}: answered in another protocol, not Dask's "
                          f"({text})") from None
     kind = reply.get("type") if isinstance(reply, dict) else None
     if kind != "Scheduler":
         what = f"a Dask {kind}" if isinstance(kind, str) else f"something else ({str(reply)[:60]!r})"
-        raise InputError(f"--scheduler {address}: is {what}, not a Dask scheduler")
+        raise InputError(f"scheduler {address}: is {what}, not a Dask scheduler")
     return address
 
 
@@ -112,7 +112,7 @@ def connect(address: str):
     try:
         return Client(address, timeout=HANDSHAKE_TIMEOUT_S)
     except (OSError, TimeoutError, ValueError) as exc:
-        raise InputError(f"--scheduler {address}: cannot connect ({type(exc).__name__}: "
+        raise InputError(f"scheduler {address}: cannot connect ({type(exc).__name__}: "
                          f"{exc})".replace("\n", " ")) from None
 
 

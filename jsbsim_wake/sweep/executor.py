@@ -171,7 +171,7 @@ def _dask_client(options: ExecOptions, first: Batch,
     cluster = None
     if options.scheduler is not None:
         client = connect(options.scheduler)
-        where = f"--scheduler {client.scheduler.address}"
+        where = f"scheduler {client.scheduler.address}"
     else:
         with dask.config.set(LOCAL_WORKER_CONFIG):   # the nannies hand this config to their workers
             cluster = LocalCluster(n_workers=options.workers, threads_per_worker=1, processes=True,
@@ -219,7 +219,7 @@ def _prepare_out(spec: SweepSpec, out_dir: Path) -> None:
     try:
         out_dir.mkdir(parents=True, exist_ok=True)
     except OSError as exc:
-        raise InputError(f"--out: cannot create {str(out_dir)!r}: {exc.strerror or exc}") from None
+        raise InputError(f"out_dir: cannot create {str(out_dir)!r}: {exc.strerror or exc}") from None
     if spec.source_text:
         (out_dir / SOURCE_COPY_NAME).write_text(spec.source_text)
 
@@ -241,14 +241,14 @@ def table_columns(spec: SweepSpec, runs: list[RunSpec], rows: dict[str, Row]) ->
 def run_sweep(spec: SweepSpec, options: ExecOptions) -> SweepResult:
     """Run every unfinished run of ``spec`` and write the tables (and plots) into the out dir."""
     if options.workers < 0:
-        raise InputError(f"--workers: must be >= 0, got {options.workers}")
+        raise InputError(f"workers: must be >= 0, got {options.workers}")
     if options.limit is not None and options.limit < 1:
-        raise InputError(f"--limit: must be >= 1, got {options.limit}")
+        raise InputError(f"limit: must be >= 1, got {options.limit}")
     if not options.worker_wait_s > 0:
-        raise InputError(f"--worker-wait: must be > 0 s, got {options.worker_wait_s}")
+        raise InputError(f"worker_wait_s: must be > 0 s, got {options.worker_wait_s}")
     out_dir = Path(options.out_dir)
     if out_dir.exists() and not out_dir.is_dir():
-        raise InputError(f"--out: {str(out_dir)!r} exists and is not a directory")
+        raise InputError(f"out_dir: {str(out_dir)!r} exists and is not a directory")
     if spec.plots:                       # matplotlib itself is imported when the plots are drawn
         from jsbsim_wake.paper.figures import check_pyplot
         check_pyplot()
