@@ -49,6 +49,7 @@ from jsbsim_wake.record.topics import AircraftTopic
 from jsbsim_wake.scenario import parse_scenario
 from jsbsim_wake.sim.loop import StepLoop
 from jsbsim_wake.sim.run_summary import RunOptions
+from jsbsim_wake.sim.solo import SoloMode
 from jsbsim_wake.telemetry import AC
 from jsbsim_wake.units import M_PER_FT
 
@@ -240,7 +241,7 @@ def fly(entry: str, wind, tmp_path: Path, **kw) -> dict[str, Track]:
     if entry == "env":
         pytest.importorskip("gymnasium")
         from jsbsim_wake.rl import StationKeepingEnv
-        env = StationKeepingEnv(sc, residual=True)
+        env = StationKeepingEnv(scenario=sc, residual=True)
         env.reset(seed=1)
         for _ in range(10):                      # a first episode, cut short by the reset below
             env.step(np.zeros(4, dtype=np.float32))
@@ -262,8 +263,9 @@ def fly(entry: str, wind, tmp_path: Path, **kw) -> dict[str, Track]:
         pool = FdmPool()
         # the FDMs first fly the opposite wind, then this scenario on the reset FDMs
         other = scenario(tuple(-w for w in wind), **{**kw, "duration_s": 1.0})
-        fly_loop(StepLoop(other, RunOptions(fdm_pool=pool)))
-        tracks = fly_loop(StepLoop(sc, RunOptions(fdm_pool=pool)))
+        # no solo runs (they would fly the pool's FDMs again): this counts the runs' own loads
+        fly_loop(StepLoop(other, RunOptions(fdm_pool=pool, solo=SoloMode.CONSTANT)))
+        tracks = fly_loop(StepLoop(sc, RunOptions(fdm_pool=pool, solo=SoloMode.CONSTANT)))
         assert (pool.loaded, pool.reused) == (2, 2)
         return tracks
     raise ValueError(entry)

@@ -2,7 +2,8 @@
 
 * every name ``jsbsim_wake`` exports resolves, and nothing else does;
 * the library never imports the command line (``jsbsim_wake.cli``);
-* the physics never imports jsbsim, nor anything outside the physics but the errors;
+* the physics never imports jsbsim, nor anything outside the physics but the errors, units and
+  configuration checks;
 * no function in the package takes more than 12 parameters;
 * the package ships ``py.typed``.
 """
@@ -18,6 +19,9 @@ import jsbsim_wake as jw
 
 PACKAGE = Path(jw.__file__).resolve().parent
 MAX_PARAMETERS = 12
+#: what the physics may import from the rest of the package: the errors, the units and the
+#: configuration checks (none of them imports anything but the standard library and numpy)
+_NEUTRAL = {"jsbsim_wake", "jsbsim_wake.errors", "jsbsim_wake.units", "jsbsim_wake.validation"}
 
 
 def _modules(under: Path = PACKAGE):
@@ -63,7 +67,7 @@ def test_the_physics_is_pure():
         for m in _imported(tree):
             top = m.split(".")[0]
             if top == "jsbsim" or (top == "jsbsim_wake" and not (m.startswith("jsbsim_wake.physics")
-                                                                  or m in {"jsbsim_wake.errors", "jsbsim_wake.units"})):
+                                                                  or m in _NEUTRAL)):
                 offenders.append(f"{path.relative_to(PACKAGE)}: {m}")
     assert offenders == []
 
