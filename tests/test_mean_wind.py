@@ -248,7 +248,7 @@ def fly(entry: str, wind, tmp_path: Path, **kw) -> dict[str, Track]:
         env.reset(seed=2)                        # the second episode flies the first one's FDMs
         pool = env.flight.session.fdm_pool
         assert (pool.loaded, pool.reused) == (2, 2)
-        rec = Recorder(env.flight.loop)
+        rec = Recorder(env.flight.session.loop)
         rec.sample()
         done = False
         while not done:
@@ -256,7 +256,7 @@ def fly(entry: str, wind, tmp_path: Path, **kw) -> dict[str, Track]:
             done = terminated or truncated
             if not done:
                 rec.sample()
-        assert truncated and env.flight.loop.reason == "completed", env.flight.loop.reason
+        assert truncated and env.flight.session.loop.reason == "completed", env.flight.session.loop.reason
         env.close()
         return rec.tracks()
     if entry == "pool":
