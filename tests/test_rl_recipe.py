@@ -55,6 +55,12 @@ def test_the_recipe_trains_saves_and_evaluates_on_held_back_seeds(tmp_path: Path
     ratios = [e["trained"]["rms_error_m"] / e["builtin"]["rms_error_m"] for e in report["episodes"]]
     assert report["rms_ratio_to_builtin"]["max"] == pytest.approx(max(ratios))
     assert "steps/s" in r.stdout and "RMS station error trained" in r.stdout
+    # the curve drawn again from the run's own files
+    (out / "learning_curve.png").unlink()
+    r = subprocess.run([sys.executable, str(RECIPE), "--replot", "--out", str(out)], capture_output=True, text=True,
+                       timeout=300)
+    assert r.returncode == 0, r.stderr
+    assert (out / "learning_curve.png").read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
 
 
 def test_the_recipe_refuses_bad_arguments_with_status_2(tmp_path: Path) -> None:
@@ -62,3 +68,6 @@ def test_the_recipe_refuses_bad_arguments_with_status_2(tmp_path: Path) -> None:
                        capture_output=True, text=True, timeout=120)
     assert r.returncode == 2 and "--n-envs" in r.stderr and "Traceback" not in r.stderr
     assert not (tmp_path / "x").exists()
+    r = subprocess.run([sys.executable, str(RECIPE), "--replot", "--out", str(tmp_path)],
+                       capture_output=True, text=True, timeout=120)
+    assert r.returncode == 2 and "has no evaluation.json" in r.stderr and "Traceback" not in r.stderr
