@@ -391,7 +391,7 @@ env.close()
     assert r.stdout.split() == ["StationKeepingEnv", ENV_ID, f"({N_OBS},)", "float32", "running"]
 
 
-def test_gymnasium_make_after_import_and_the_entry_point() -> None:
+def test_gymnasium_make_after_import_and_no_entry_point() -> None:
     env = gymnasium.make(ENV_ID, scenario="refueling", duration_s=0.25, aircraft="receiver")
     assert isinstance(env.unwrapped, StationKeepingEnv) and env.unwrapped.aircraft == "receiver"
     env.close()
@@ -399,15 +399,9 @@ def test_gymnasium_make_after_import_and_the_entry_point() -> None:
     assert env.unwrapped.task.name == "refueling-contact" and env.unwrapped.aircraft == "receiver"
     assert env.unwrapped.agent_hz == 10.0 and env.metadata["render_fps"] == 10.0
     env.close()
+    # Gymnasium >= 1.0 reads no plugin entry points: the package declares none
     from importlib.metadata import entry_points
-    ours = [e for e in entry_points(group="gymnasium.envs") if e.name == "jsbsim_wake"]
-    if not ours:
-        pytest.skip("the installed jsbsim-wake metadata predates the gymnasium.envs entry point (reinstall)")
-    # what Gymnasium 0.26-0.29 did with it: call it in the entry point's namespace
-    from gymnasium.envs.registration import namespace, registry
-    with namespace(ours[0].name):
-        ours[0].load()()
-    assert ENV_ID in registry and registry[ENV_ID].entry_point == "jsbsim_wake.rl.gym_env:StationKeepingEnv"
+    assert [e for e in entry_points(group="gymnasium.envs") if e.name == "jsbsim_wake"] == []
 
 
 # ------------------------------------------------------------------ README

@@ -2,9 +2,6 @@
 
 * :func:`env_steps_per_s`: one environment, in this process, environment
   steps per wall-clock second (the default bench's line).
-* :func:`env_against_loop`: the same, side by side with the bare step loop
-  flying the same scenario built-in, interleaved, so that the environment's
-  own cost per step is a difference of two timings taken under the same load.
 * :func:`vector_throughput` (``bench --rl``): Gymnasium's
   :class:`~gymnasium.vector.AsyncVectorEnv` with one and with two
   environments (each in its own process), interleaved in blocks with the
@@ -60,37 +57,6 @@ def env_steps_per_s(scenario: str = "refueling", agent_hz: float = 30.0, seconds
     """Environment steps per wall-clock second over ``seconds`` of simulated flight."""
     steps, _, wall = _env_run(scenario, agent_hz, seconds)
     return steps / wall
-
-
-def _loop_us_per_step(scenario: str, seconds: float) -> float:
-    loop = StepLoop(load_scenario(scenario), RunOptions(duration_s=seconds))
-    if not loop.start():
-        raise RuntimeError(f"bench: {scenario} did not start: {loop.reason}")
-    act = loop.act
-    t0 = time.perf_counter()
-    while not loop.done:
-        act()
-    return (time.perf_counter() - t0) / loop.steps * 1e6
-
-
-def env_against_loop(scenario: str = "refueling", agent_hz: float = 30.0, seconds: float = 10.0,
-                     repeats: int = 3) -> dict[str, float]:
-    """Best of ``repeats`` interleaved runs of the environment and of the bare loop.
-
-    Keys: ``env_steps_per_s``, ``env_us_per_sim_step``, ``loop_us_per_step``
-    (the step loop alone, built-in, no recording), ``env_overhead_us_per_env_step``
-    (what the environment adds to the simulation steps it holds).
-    """
-    env_us, loop_us, per_action = [], [], 1
-    for _ in range(repeats):
-        loop_us.append(_loop_us_per_step(scenario, seconds))
-        steps, sim_steps, wall = _env_run(scenario, agent_hz, seconds)
-        env_us.append(wall / sim_steps * 1e6)
-        per_action = sim_steps / steps
-    best_env, best_loop = min(env_us), min(loop_us)
-    return {"env_steps_per_s": 1e6 / (best_env * per_action), "env_us_per_sim_step": best_env,
-            "loop_us_per_step": best_loop,
-            "env_overhead_us_per_env_step": (best_env - best_loop) * per_action}
 
 
 # ----------------------------------------------------------- bench --rl

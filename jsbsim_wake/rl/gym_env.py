@@ -16,6 +16,7 @@ from __future__ import annotations
 
 import os
 from collections import deque
+from collections.abc import Mapping
 from typing import Any
 
 import gymnasium
@@ -34,16 +35,19 @@ from jsbsim_wake.sim.observation import N_CTRL
 RENDER_MODES = ("rgb_array",)
 
 
-def task_with_overrides(task: Task, duration_s: float | None, turbulence_severity: int | None,
-                        start_spread: tuple[float, float, float] | None) -> Task:
-    """``task`` with the environments' keyword overrides applied (None keeps the task's)."""
+#: the task options an environment's keywords may change (:meth:`~jsbsim_wake.rl.tasks.Task.with_options`)
+TASK_OPTIONS = ("duration_s", "turbulence_severity", "start_spread")
+
+
+def task_with_overrides(task: Task, options: Mapping[str, Any]) -> Task:
+    """``task`` with the environments' keyword overrides (:data:`TASK_OPTIONS`) applied; None keeps the
+    task's value, an unknown keyword is an :class:`InputError` naming it."""
     changes: dict[str, Any] = {}
-    if duration_s is not None:
-        changes["duration_s"] = duration_s
-    if turbulence_severity is not None:
-        changes["turbulence_severity"] = turbulence_severity
-    if start_spread is not None:
-        changes["start_spread"] = tuple(start_spread)
+    for key, value in options.items():
+        if key not in TASK_OPTIONS:
+            raise InputError(f"{key}: not an option of the environment (task options: {', '.join(TASK_OPTIONS)})")
+        if value is not None:
+            changes[key] = tuple(value) if key == "start_spread" else value
     return task.with_options(**changes) if changes else task
 
 
@@ -116,16 +120,13 @@ class StationKeepingEnv(gymnasium.Env[np.ndarray, np.ndarray]):
     def __init__(self, task: str | Task | None = None, *,
                  scenario: str | os.PathLike[str] | Scenario | None = None, aircraft: str | None = None,
                  residual: bool = False, authority=None, agent_hz: float | None = None,
-                 duration_s: float | None = None, turbulence_severity: int | None = None,
-                 start_spread: tuple[float, float, float] | None = None,
                  reward: RewardWeights | dict | None = None, limits: EpisodeLimits | None = None,
                  out: str | os.PathLike[str] | None = None, wake: bool = True,
-                 render_mode: str | None = None) -> None:
+                 render_mode: str | None = None, **task_options: Any) -> None:
         self.render_mode = check_render_mode(render_mode)
         if aircraft is not None and not isinstance(aircraft, str):
             raise InputError(f"aircraft: must be a trailer's name, got {aircraft!r}")
-        t = task_with_overrides(resolve_task(task, scenario, "station-keeping"), duration_s,
-                                turbulence_severity, start_spread)
+        t = task_with_overrides(resolve_task(task, scenario, "station-keeping"), task_options)
         if aircraft is None:
             # one agent: the task's first trailer (a scenario flown as written: its first trailer);
             # every other aircraft flies built-in

@@ -55,16 +55,14 @@ class StationKeepingParallelEnv(ParallelEnv):
     def __init__(self, task: str | Task | None = None, *,
                  scenario: str | os.PathLike[str] | Scenario | None = None,
                  aircraft: Sequence[str] | str | None = None, residual: bool = False, authority=None,
-                 agent_hz: float | None = None, duration_s: float | None = None,
-                 turbulence_severity: int | None = None, start_spread: tuple[float, float, float] | None = None,
+                 agent_hz: float | None = None,
                  reward: RewardWeights | dict | None = None, limits: EpisodeLimits | None = None,
                  out: str | os.PathLike[str] | None = None, wake: bool = True,
-                 render_mode: str | None = None) -> None:
+                 render_mode: str | None = None, **task_options: Any) -> None:
         self.render_mode = check_render_mode(render_mode)
         if isinstance(aircraft, str):
             aircraft = [aircraft]
-        t = task_with_overrides(resolve_task(task, scenario, "echelon"), duration_s, turbulence_severity,
-                                start_spread)
+        t = task_with_overrides(resolve_task(task, scenario, "echelon"), task_options)
         self._flight = Flight(t, aircraft, residual=residual, agent_hz=agent_hz, authority=authority,
                               reward=reward, limits=limits, out=out, wake=wake)
         self.task = t

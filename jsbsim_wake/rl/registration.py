@@ -7,24 +7,21 @@ id                                      task (:mod:`~jsbsim_wake.rl.tasks`)     
 ``jsbsim_wake/RefuelingContact-v0``     ``refueling-contact`` (turbulence)      10 Hz
 ======================================  ======================================  =========================
 
-``register_envs`` is the target of the package's ``gymnasium.envs`` entry
-point (``pyproject.toml``) and is also called by ``import jsbsim_wake.rl``.
-It imports nothing heavy: the environment class is named by string and loaded
+``register_envs`` is called by ``import jsbsim_wake.rl``.  It imports nothing heavy: the environment class is named by string and loaded
 by :func:`gymnasium.make`.  Keyword arguments of ``gymnasium.make`` go to
 :class:`~jsbsim_wake.rl.gym_env.StationKeepingEnv` (``residual=True``,
 ``scenario="refueling"`` to fly a scenario as written on the first id, ...).
 
-Gymnasium 1.x no longer reads the ``gymnasium.envs`` entry points (its plugin
-loader was removed in 1.0; 0.26-0.29 called them on ``import gymnasium``).
-With 1.x, a script that has not imported us names the module in the id,
-which Gymnasium imports before it looks the id up::
+Gymnasium >= 1.0 (the version this package requires) reads no plugin entry
+points, so the package declares none: a script that has not imported us names
+the module in the id, which Gymnasium imports before it looks the id up::
 
     gymnasium.make("jsbsim_wake.rl:jsbsim_wake/StationKeeping-v0")
 """
 
 from __future__ import annotations
 
-#: the namespaced Gymnasium ids (namespace = the entry point's name)
+#: the namespaced Gymnasium ids (namespace ``jsbsim_wake``)
 ENV_ID = "jsbsim_wake/StationKeeping-v0"
 REFUELING_ENV_ID = "jsbsim_wake/RefuelingContact-v0"
 #: the first id with the module that registers it, for ``gymnasium.make`` with no import of ours first
