@@ -28,9 +28,6 @@ from dataclasses import asdict, dataclass
 import numpy as np
 
 from jsbsim_wake.rl.gym_env import StationKeepingEnv
-from jsbsim_wake.scenario import load_scenario
-from jsbsim_wake.sim.loop import StepLoop
-from jsbsim_wake.sim.run_summary import RunOptions
 
 
 def _env_run(scenario: str, agent_hz: float, seconds: float) -> tuple[int, int, float]:
