@@ -210,9 +210,6 @@ class P:
                     required=False)
     FLAP_CMD = Prop("fcs/flap-cmd-norm", Unit.NORM, _RW, "flap lever, 0 up .. 1 full (detents per model; "
                     "airliners trim on approach only with flaps: NOTES)", required=False)
-    FLAP_POS_NORM = Prop("fcs/flap-pos-norm", Unit.NORM, _R, "flap position, 0 up .. 1 full", required=False)
-    GEAR_POS = Prop("gear/gear-pos-norm", Unit.NORM, _R, "landing gear position, 0 up .. 1 down",
-                    required=False)
     MASS_LB = Prop("inertia/weight-lbs", Unit.LB, _R, "the aircraft's weight (mass in lb)")
     MIXTURE_CMD = Prop("fcs/mixture-cmd-norm[{i}]", Unit.NORM, _RW,
                        "mixture command of engine i (piston engines)", required=False)
