@@ -241,7 +241,7 @@ def fly(entry: str, wind, tmp_path: Path, **kw) -> dict[str, Track]:
     if entry == "env":
         pytest.importorskip("gymnasium")
         from jsbsim_wake.rl import StationKeepingEnv
-        env = StationKeepingEnv(scenario=sc, residual=True)
+        env = StationKeepingEnv(scenario=sc, residual=True, agent_hz=30.0)   # 30 samples a second
         env.reset(seed=1)
         for _ in range(10):                      # a first episode, cut short by the reset below
             env.step(np.zeros(4, dtype=np.float32))
