@@ -20,6 +20,7 @@ import pytest
 
 from jsbsim_wake.control.gains import load_gains
 from jsbsim_wake.control.kernel import autopilot_step, fill_relative_rates
+from jsbsim_wake.control.guidance_pack import no_guidance
 from jsbsim_wake.control.layout import CMD, CTL, G, REF, S, TR, RoleCode
 from jsbsim_wake.control.pack import Pilot, new_commands, pack_gains
 from jsbsim_wake.control.signals import TrimPoint
@@ -76,7 +77,7 @@ def test_kernel_replays_the_python_autopilots(ref, case: str) -> None:
     for pre in _windows(ref, case):
         pilot = Pilot(roles.astype(np.int64), leader_index, reference, np.full((3, 3), np.nan),
                       np.zeros((n, 3, 3)), gains, trim, ref[pre + "state"].copy(), new_commands(n),
-                      np.full((n, len(CTL)), np.nan))
+                      np.full((n, len(CTL)), np.nan), no_guidance(n))
         rows = np.full((n, len(AC)), np.nan)    # only the columns the autopilots read are set
         controls = pilot.controls
         commands = ref[pre + "commands"]

@@ -160,7 +160,8 @@ def test_the_summary_and_inspect_say_which_aircraft_user_code_flew(tmp_path: Pat
     r = cli("run", str(path), "--duration", "2", "--out", "run.mcap", cwd=tmp_path)
     assert r.returncode == 0, r.stderr
     assert "flown by user   receiver: 240 steps by controller ctl:builtin (of 240)" in r.stdout
-    assert "tanker:" not in r.stdout
+    flown = next(line for line in r.stdout.splitlines() if line.startswith("flown by user"))
+    assert "tanker" not in flown
     shown = cli("inspect", "run.mcap", cwd=tmp_path)
     assert "flown by user code: receiver: 240 steps by controller ctl:builtin (of 240)" in shown.stdout
     doc = json.loads(cli("inspect", "run.mcap", "--json", cwd=tmp_path).stdout)

@@ -83,7 +83,10 @@ def test_a_live_run_serves_the_recordings_topics_and_states(tmp_path):
     assert session.server_info is not None and session.server_info["name"] == "jsbsim-wake refueling"
     recorded, schemas = _mcap_messages(out)
     advertised = {c["topic"]: c for c in session.channels.values()}
-    assert set(advertised) == set(recorded) | {"/events"} or set(advertised) == set(recorded)
+    # the recording's closing messages (the encounter's severity, written once the run has ended) are
+    # not served live: the live view ends with the run
+    per_step = {t for t in recorded if not t.endswith("/severity")}
+    assert set(advertised) == per_step | {"/events"} or set(advertised) == per_step
     for topic, channel in advertised.items():   # same schemas and encodings as the recording
         if topic not in schemas:
             continue
