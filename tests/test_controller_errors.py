@@ -7,7 +7,6 @@ hands the receiver of ``refueling`` to a controller in a module beside it.
 from __future__ import annotations
 
 import json
-import os
 import subprocess
 import sys
 import textwrap
@@ -63,9 +62,9 @@ def builtin(ctx):
 '''
 
 
-def cli(*args: str, cwd: Path, env: dict[str, str] | None = None) -> subprocess.CompletedProcess:
+def cli(*args: str, cwd: Path) -> subprocess.CompletedProcess:
     return subprocess.run([sys.executable, "-m", "jsbsim_wake", *args], cwd=cwd, capture_output=True,
-                          text=True, timeout=300, env=env)
+                          text=True, timeout=300)
 
 
 def scenario(tmp_path: Path, factory: str) -> Path:
@@ -91,11 +90,9 @@ def test_a_factory_that_fails_is_bad_input_before_anything_flies(tmp_path: Path,
     path = scenario(tmp_path, factory)
     work = tmp_path / "work"
     work.mkdir()
-    # a chosen recording on a cold kernel cache (the first-run notice must not come first), then the
-    # default runs/... on the suite's cache
-    cold = {**os.environ, "NUMBA_CACHE_DIR": str(tmp_path / "empty-numba-cache")}
-    for out, env in ((["--out", "run.mcap"], cold), ([], None)):
-        r = cli("run", str(path), "--duration", "2", *out, cwd=work, env=env)
+    # a chosen recording, then the default runs/... (on a cold kernel cache too: tests/test_startup.py)
+    for out in (["--out", "run.mcap"], []):
+        r = cli("run", str(path), "--duration", "2", *out, cwd=work)
         assert r.returncode == 2, r.stderr
         lines = r.stderr.strip().splitlines()
         assert len(lines) == 1 and message in lines[0] and names_everything(lines[0], path, factory), r.stderr

@@ -41,7 +41,7 @@ RUN_S = 16.0                 # wing2's scripted "close in" starts at 15 s: the l
 SPEED = "2"                  # paced at twice the wall clock (heartbeats stay 1 Hz of wall time)
 SYSIDS = {"lead": 1, "wing1": 2, "wing2": 3}
 DEADLINE_S = 90.0
-#: The first run of a test session compiles the numba kernels into the session's fresh cache
+#: The first run after an edit to the package compiles the numba kernels into a fresh cache
 #: (tests/conftest.py): on a loaded machine that alone can take a minute or more.
 STARTUP_S = 240.0
 MOVE_M = 0.5                 # the receiver (wing2) moves 0.5 m further right

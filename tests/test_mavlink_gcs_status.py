@@ -39,7 +39,7 @@ from jsbsim_wake.scenario import bundled_scenarios  # noqa: E402
 
 CLI = [sys.executable, "-m", "jsbsim_wake"]
 RUN_S = 24.0
-#: The first run of a test session compiles the numba kernels into the session's fresh cache.
+#: The first run after an edit to the package compiles the numba kernels into a fresh cache (tests/conftest.py).
 STARTUP_S = 240.0
 CONTROLLER = '''
 from jsbsim_wake import Controls

@@ -6,7 +6,6 @@ Real JSBSim, real MCAP files, real subprocesses.
 from __future__ import annotations
 
 import dataclasses
-import os
 import subprocess
 import sys
 import textwrap
@@ -229,18 +228,6 @@ def test_controller_named_by_the_scenario_flies_from_the_cli_and_the_api(
     assert len(returned) == 360
     state = load_run(out).topic("receiver", AircraftTopic.STATE)
     np.testing.assert_array_equal(state["aileron_cmd"][1:], returned[:-1, 1])
-
-
-def test_bad_input_on_a_cold_kernel_cache_is_still_one_line(tmp_path: Path) -> None:
-    """The first-run notice comes once the scenario's checks pass, before the kernels compile."""
-    scenario = _scenario_with_controller(tmp_path, "nosuchmodule_xyz:make")
-    env = {**os.environ, "NUMBA_CACHE_DIR": str(tmp_path / "empty-numba-cache")}
-    r = subprocess.run([sys.executable, "-m", "jsbsim_wake", "run", str(scenario), "--duration", "1",
-                        "--no-record"], cwd=tmp_path, capture_output=True, text=True, timeout=300, env=env)
-    assert r.returncode == 2, r.stderr
-    assert r.stderr.strip().splitlines() == [
-        "jsbsim-wake run: aircraft[1].controller: cannot import 'nosuchmodule_xyz' "
-        "(No module named 'nosuchmodule_xyz')"]
 
 
 def test_bad_controller_references_are_one_line_exit_2(tmp_path: Path) -> None:
