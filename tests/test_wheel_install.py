@@ -22,7 +22,7 @@ ROOT = Path(__file__).resolve().parents[1]
 #: What the wheel is built from (the rest of the repository is not packaged).
 SOURCES = ("pyproject.toml", "setup.py", "README.md", "jsbsim_wake", "aircraft")
 
-pytestmark = pytest.mark.wheel
+pytestmark = [pytest.mark.wheel, pytest.mark.slow]
 
 
 def _run(cmd: list[str], cwd: Path, timeout_s: float, env: dict[str, str]) -> subprocess.CompletedProcess:
