@@ -34,7 +34,9 @@ def test_inspect_json(run_file: Path) -> None:
     out = cli("inspect", str(run_file), "--json")
     assert out.returncode == 0, out.stderr
     doc = json.loads(out.stdout)
-    assert list(doc) == ["scenario", "duration_s", "complete", "aircraft", "topics", "metrics", "user_code"]
+    assert list(doc) == ["scenario", "duration_s", "complete", "aircraft", "topics", "metrics", "user_code",
+                         "wake_vortices"]
+    assert doc["wake_vortices"] == {}       # a straight-wake run records no vortex centrelines
     assert doc["user_code"] == {}           # flown by the built-in autopilots (the synthetic run names none)
     assert doc["scenario"] == "synthetic" and doc["complete"] is True and doc["duration_s"] == 6.0
     assert doc["aircraft"] == ["lead", "wing1"]
