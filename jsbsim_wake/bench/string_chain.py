@@ -133,7 +133,7 @@ def fly(sc: Scenario, *, wake: bool = False, disturb=None) -> ChainRun:
             sp = rows[:, AC.REL_X_M:AC.REL_Z_M + 1] - rows[:, AC.CMD_X_M:AC.CMD_Z_M + 1]
             sp[np.asarray(tel.leader_index) < 0] = np.nan
             spacing.append(sp)
-            _formation_errors(rows, tel.leader_index, loop.autopilots.bundle.R_vl_from_ecef, fe)
+            _formation_errors(rows, tel.leader_index, loop.autopilots.pilot.R_vl_from_ecef, fe)
             formation.append(fe.copy())
             if disturb is None:
                 loop.act()
