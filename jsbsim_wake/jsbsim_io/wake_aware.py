@@ -334,21 +334,3 @@ def make_wake_aware(root: ET.Element, model: str, main_label: str,
     return WakeReport(model, False, sources, tuple(rewrites), tuple(to_clone), tuple(inlined))
 
 
-def rate_references(root: ET.Element) -> tuple[str, ...]:
-    """Rate properties still read directly inside ``<aerodynamics>``.
-
-    Excludes the wake pre-functions themselves; empty for a wake-aware model.
-    """
-    aero = root.find("aerodynamics")
-    if aero is None:
-        return ()
-    skip = set()
-    for fn in aero.findall("function"):
-        if fn.get("name", "").startswith("wake/"):
-            skip.update(id(e) for e in fn.iter())
-    found = []
-    for el in aero.iter():
-        pt = _prop_text(el)
-        if pt is not None and id(el) not in skip and pt[1] in _RATE_PROPS:
-            found.append(pt[1])
-    return tuple(found)
