@@ -20,6 +20,7 @@ from collections.abc import Iterable
 import numpy as np
 from numba import njit
 
+from jsbsim_wake.compiled import compile_for
 from jsbsim_wake.metrics.solo import Series
 from jsbsim_wake.telemetry import AC
 
@@ -56,6 +57,10 @@ class History:
             self._data = np.concatenate((self._data, np.full_like(self._data, np.nan)))
         copy_columns(rows, self._columns, self._data[self.n])
         self.n += 1
+
+    def prepare(self, rows: np.ndarray) -> None:
+        """Compile (or load) the copy kernel for these rows' type, copying nothing (before a loop)."""
+        compile_for(copy_columns, rows, self._columns, self._data[0])
 
     @property
     def data(self) -> np.ndarray:

@@ -54,6 +54,7 @@ import numpy as np
 from numba import njit
 
 from jsbsim_wake import validation as val
+from jsbsim_wake.compiled import compile_for
 from jsbsim_wake.errors import InputError
 from jsbsim_wake.metrics.roll_control import RollAuthority, roll_control_ratio, vortex_rolling_moment_nm
 from jsbsim_wake.telemetry import AC, PAIR
@@ -666,6 +667,16 @@ class SeverityAccumulator:
                       self._zeros if phi_ref_rad is None else phi_ref_rad,
                       self._zeros if p_ref_rad_s is None else p_ref_rad_s,
                       self._n_z_ref if n_z_ref is None else n_z_ref)
+
+    def prepare(self, rows: np.ndarray, pairs: np.ndarray) -> None:
+        """Compile (or load from the cache) the per-step kernel for these arrays' types, adding nothing.
+
+        Called before a run's stepping loop starts, so that the loop's wall time (its
+        real-time factor) never includes a compile.
+        """
+        compile_for(severity_step, self._state, self._pairs, rows, pairs, self._follower_index,
+                    self._generator_index, self._params, self._code, self._no_height, self._zeros, self._zeros,
+                    self._n_z_ref)
 
     def figures(self) -> dict[str, SeverityFigures]:
         """Follower name -> its figures so far (the accumulator can go on after this)."""

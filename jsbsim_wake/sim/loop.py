@@ -399,6 +399,11 @@ class StepLoop:
             self._pacer = Pacer(self.options.speed)
         self._init_speed = np.array([t.airspeed_mps for t in self.trims.values()])
         ok = self._guarded(self._sense)
+        # the kernels the loop calls beyond the step's own, compiled (or loaded) now, not in the loop
+        tel = sim.telemetry
+        if self.severity is not None:
+            self.severity.prepare(tel.aircraft, tel.pairs)
+        self.history.prepare(tel.aircraft)
         # the real-time factor is that of the stepping loop (the first sense loads the compiled kernels)
         self._wall0 = time.perf_counter()
         return ok

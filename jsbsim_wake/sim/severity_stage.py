@@ -41,6 +41,10 @@ class RunSeverity:
     def update(self, rows: np.ndarray, pairs: np.ndarray) -> None:
         self.accumulator.update(rows, pairs)
 
+    def prepare(self, rows: np.ndarray, pairs: np.ndarray) -> None:
+        """Compile the accumulator's kernel before the stepping loop (adds no step)."""
+        self.accumulator.prepare(rows, pairs)
+
     def encounters(self) -> list[EncounterSeverity]:
         """The follower's pairs (only the configured generator's, if one is given)."""
         return [e for e in self.accumulator.encounters()
