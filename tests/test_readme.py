@@ -41,7 +41,7 @@ def test_every_run_option_is_documented_and_the_table_lists_no_record() -> None:
 def test_ci_runs_the_readmes_test_command_and_then_the_slow_tests() -> None:
     section = README.split("Install and run the tests", 1)[1]
     command = section.split("```\n", 2)[1].strip()
-    assert command.startswith("python3 -m venv .venv") and command.endswith('pytest -q -m "not slow"')
+    assert command.startswith("python3 -m venv .venv") and command.endswith('pytest -q -n auto -m "not slow"')
     lines = [line for line in (ROOT / ".ci" / "run").read_text().splitlines() if line and not line.startswith("#")]
     at = lines.index(command)                       # verbatim, as CI runs it
-    assert lines[at + 1] == ".venv/bin/python -m pytest -q -m slow"
+    assert lines[at + 1] == ".venv/bin/python -m pytest -q -n auto -m slow"

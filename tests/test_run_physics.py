@@ -56,7 +56,7 @@ def test_formation_beside_the_tip_needs_less_thrust_than_solo(record_property, y
     solo = _fly(sc, False, 25.0)
     t_wake, t_solo = wake[:, AC.THRUST_N].mean(), solo[:, AC.THRUST_N].mean()
     reduction = 100 * (1 - t_wake / t_solo)
-    record_property("thrust_reduction_pct", reduction)
+    record_property("thrust_reduction_pct", float(reduction))   # a plain float: xdist sends it between processes
     print(f"formation at {y_over_b}b: thrust {t_wake:.3f} N vs solo {t_solo:.3f} N: {reduction:.1f}% less")
     assert reduction > 2.0
     assert np.mean(wake[:, AC.WIND_BZ_MPS]) < 0      # upwash

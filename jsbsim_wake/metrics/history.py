@@ -20,7 +20,7 @@ from collections.abc import Iterable
 import numpy as np
 from numba import njit
 
-from jsbsim_wake.compiled import compile_for
+from jsbsim_wake.compiled import entry_for
 from jsbsim_wake.metrics.solo import Series
 from jsbsim_wake.telemetry import AC
 
@@ -50,17 +50,19 @@ class History:
         self._columns = np.array([int(c) for c in self.columns], dtype=np.int64)
         self._data = np.full((max(1, int(capacity_steps)), n_aircraft, len(self.columns)), np.nan)
         self.n = 0
+        self._copy = copy_columns        # the dispatcher, until prepare() gives the entry point
 
     def append(self, rows: np.ndarray) -> None:
         """Copy this step's telemetry rows ((n_aircraft, len(AC))); grows when full."""
         if self.n == self._data.shape[0]:
             self._data = np.concatenate((self._data, np.full_like(self._data, np.nan)))
-        copy_columns(rows, self._columns, self._data[self.n])
+        self._copy(rows, self._columns, self._data[self.n])
         self.n += 1
 
     def prepare(self, rows: np.ndarray) -> None:
-        """Compile (or load) the copy kernel for these rows' type, copying nothing (before a loop)."""
-        compile_for(copy_columns, rows, self._columns, self._data[0])
+        """Compile (or load) the copy kernel for these rows' type, copying nothing (before a loop);
+        later appends call its entry point (:func:`~jsbsim_wake.compiled.entry_for`)."""
+        self._copy = entry_for(copy_columns, rows, self._columns, self._data[0])
 
     @property
     def data(self) -> np.ndarray:

@@ -42,9 +42,10 @@ flags (:func:`exceedances`).  Everything is SI; angles rad, load factors in g.
 
 from __future__ import annotations
 
+import functools
 import math
 import tomllib
-from collections.abc import Mapping, Sequence
+from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass, fields
 from enum import Enum, IntEnum
 from pathlib import Path
@@ -54,7 +55,7 @@ import numpy as np
 from numba import njit
 
 from jsbsim_wake import validation as val
-from jsbsim_wake.compiled import compile_for
+from jsbsim_wake.compiled import entry_for
 from jsbsim_wake.errors import InputError
 from jsbsim_wake.metrics.roll_control import RollAuthority, roll_control_ratio, vortex_rolling_moment_nm
 from jsbsim_wake.telemetry import AC, PAIR
@@ -668,15 +669,18 @@ class SeverityAccumulator:
                       self._zeros if p_ref_rad_s is None else p_ref_rad_s,
                       self._n_z_ref if n_z_ref is None else n_z_ref)
 
-    def prepare(self, rows: np.ndarray, pairs: np.ndarray) -> None:
-        """Compile (or load from the cache) the per-step kernel for these arrays' types, adding nothing.
+    def bind(self, rows: np.ndarray, pairs: np.ndarray) -> Callable[[], None]:
+        """A call that adds one step of these very arrays (as :meth:`update` with no references).
 
-        Called before a run's stepping loop starts, so that the loop's wall time (its
-        real-time factor) never includes a compile.
+        For a stepping loop whose telemetry is updated in place: the kernel is
+        compiled (or loaded) now, before the loop, and each call goes straight to
+        its entry point (:func:`~jsbsim_wake.compiled.entry_for`).
         """
-        compile_for(severity_step, self._state, self._pairs, rows, pairs, self._follower_index,
-                    self._generator_index, self._params, self._code, self._no_height, self._zeros, self._zeros,
-                    self._n_z_ref)
+        args = (self._state, self._pairs, rows, pairs, self._follower_index, self._generator_index,
+                self._params, self._code, self._no_height, self._zeros, self._zeros, self._n_z_ref)
+        if self._code == 1:
+            raise InputError("severity: the PATH reference needs reference_height_m at every update")
+        return functools.partial(entry_for(severity_step, *args), *args)
 
     def figures(self) -> dict[str, SeverityFigures]:
         """Follower name -> its figures so far (the accumulator can go on after this)."""

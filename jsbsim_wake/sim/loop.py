@@ -165,6 +165,7 @@ class StepLoop:
         self._start_time_utc = datetime.now(timezone.utc)
         #: [encounter]: the follower's severity (built at the start, after the trims)
         self.severity = None
+        self._severity_step = None       #: its per-step call over the telemetry (bound at the start)
         if options.live is not None:
             self._open_live()
         self._list_outputs()
@@ -401,8 +402,7 @@ class StepLoop:
         ok = self._guarded(self._sense)
         # the kernels the loop calls beyond the step's own, compiled (or loaded) now, not in the loop
         tel = sim.telemetry
-        if self.severity is not None:
-            self.severity.prepare(tel.aircraft, tel.pairs)
+        self._severity_step = self.severity.bind(tel.aircraft, tel.pairs) if self.severity is not None else None
         self.history.prepare(tel.aircraft)
         # the real-time factor is that of the stepping loop (the first sense loads the compiled kernels)
         self._wall0 = time.perf_counter()
@@ -555,8 +555,8 @@ class StepLoop:
             pack_controls(controls, sim.io.arrays)
             if self._stream is not None:         # ground stations see them as OFFBOARD
                 self._stream.flown_by_user(flown)
-        if self.severity is not None:
-            self.severity.update(tel.aircraft, tel.pairs)
+        if self._severity_step is not None:
+            self._severity_step()
         for out in self._outputs:
             out.update(tel)
         if self._stream is not None:        # the ground stations' parameter changes, from the next step on

@@ -13,7 +13,7 @@ same figures from the recorded states.
 
 from __future__ import annotations
 
-from collections.abc import Mapping
+from collections.abc import Callable, Mapping
 
 import numpy as np
 
@@ -41,9 +41,9 @@ class RunSeverity:
     def update(self, rows: np.ndarray, pairs: np.ndarray) -> None:
         self.accumulator.update(rows, pairs)
 
-    def prepare(self, rows: np.ndarray, pairs: np.ndarray) -> None:
-        """Compile the accumulator's kernel before the stepping loop (adds no step)."""
-        self.accumulator.prepare(rows, pairs)
+    def bind(self, rows: np.ndarray, pairs: np.ndarray) -> Callable[[], None]:
+        """The loop's per-step call over its telemetry arrays (compiled now, before the loop)."""
+        return self.accumulator.bind(rows, pairs)
 
     def encounters(self) -> list[EncounterSeverity]:
         """The follower's pairs (only the configured generator's, if one is given)."""
