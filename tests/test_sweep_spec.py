@@ -103,6 +103,28 @@ def test_random_design_is_reproducible_and_in_range(tmp_path):
     assert a.runs[0].payload.scenario_doc["atmosphere"]["seed"] == seeds[0]
 
 
+def test_loguniform_draws_are_uniform_in_the_logarithm_and_bad_bounds_name_the_key(tmp_path):
+    text = GOOD.replace("[grid]\ntrailer_y_span = [1.0, 1.5]\n", textwrap.dedent("""\
+        [random]
+        count = 1000
+        seed = 5
+        [random.draw]
+        "atmosphere.edr_m2_s3" = { loguniform = [1e-6, 1e-2] }
+        """))
+    spec = load_sweep(str(_write(tmp_path, text)))
+    eps = np.array([r.param_dict()["atmosphere.edr_m2_s3"] for r in spec.runs])
+    assert eps.min() >= 1e-6 and eps.max() <= 1e-2
+    # ln eps uniform over 4 decades: a quarter per decade (binomial sd 0.014 at n = 1000), median 1e-4
+    per_decade = np.histogram(np.log10(eps), bins=[-6, -5, -4, -3, -2])[0] / eps.size
+    assert np.allclose(per_decade, 0.25, atol=0.05), per_decade
+    assert abs(np.log10(np.median(eps)) + 4.0) < 0.2
+    assert spec.runs[0].payload.scenario_doc["atmosphere"]["edr_m2_s3"] == eps[0]
+    for bad, key in (("[0.0, 1e-2]", "loguniform[0]"), ("[1e-2, 1e-6]", "loguniform")):
+        path = _write(tmp_path, text.replace("[1e-6, 1e-2]", bad))
+        with pytest.raises(InputError, match=key.replace("[", r"\[").replace("]", r"\]")):
+            load_sweep(str(path))
+
+
 def test_bundled_sweeps_load():
     names = set(bundled_sweeps())
     assert {"paper-static", "formation-map", "refueling-montecarlo"} <= names

@@ -25,6 +25,8 @@ A sweep file names what to vary and what to measure::
     # or  [random]   count = 100, seed = 1, [random.draw] name = { uniform = [lo, hi] }
     #                | { normal = [mean, sd] } | { integers = [lo, hi] } (lo <= n < hi)
     #                | { choice = [a, b, ...] }
+    #                | { loguniform = [lo, hi] } (0 < lo <= hi: ln x uniform, for scales
+    #                  spanning decades such as the eddy dissipation rate)
     # or  [grid] with [random]: the random draws at every grid point (the same draws at each)
 
     [[metrics]]                   # dynamic: see jsbsim_wake.sweep.metrics
@@ -86,7 +88,7 @@ _TOP = ("name", "description", "kind", "scenario", "keep", "record_rate_hz", "ba
 _METRIC = ("name", "kind", "aircraft", "phase", "after_s", "before_s", "threshold_m", "column")
 _PLOT = ("x", "y", "value", "file", "title")
 _RANDOM = ("count", "seed", "draw")
-_DISTRIBUTIONS = ("uniform", "normal", "integers", "choice")
+_DISTRIBUTIONS = ("uniform", "loguniform", "normal", "integers", "choice")
 #: columns every results table has besides parameters and metrics
 RESERVED_COLUMNS = ("run", "key", "status", "reason", "error", "sim_time_s", "wall_time_s", "mcap")
 
@@ -275,6 +277,14 @@ def _draws(spec: Any, where: str, rng: np.random.Generator, count: int) -> list[
         if b < a:
             raise InputError(f"{p}: needs lo <= hi, got {args!r}")
         return [float(x) for x in rng.uniform(a, b, count)]
+    if dist == "loguniform":
+        if not a > 0.0:
+            raise InputError(f"{p}[0]: must be > 0, got {args[0]!r}")
+        if b < a:
+            raise InputError(f"{p}: needs lo <= hi, got {args!r}")
+        # ln x uniform on [ln lo, ln hi]; rounded so that the parameters (and the run keys) read cleanly
+        x = np.clip(np.exp(rng.uniform(math.log(a), math.log(b), count)), a, b)
+        return [float(f"{xi:.12g}") for xi in x]
     if b < 0:
         raise InputError(f"{p}[1]: standard deviation must be >= 0, got {b!r}")
     return [float(x) for x in rng.normal(a, b, count)]
