@@ -3,10 +3,8 @@
 B747 -> A320 on approach (the bundled approach-encounter), the follower's path
 offset drawn at random and the same draws at every grid point (common random
 numbers): the median peak RCR falls with separation, and grows as the eddy
-dissipation rate falls.  Until the EDR-driven decay of issue 23 lands, the EDR
-is stood in for by what it sets in the P2P decay law, the onset of the rapid
-decay T2* (units of t0 = b0/w0): a low EDR means a late onset, a long-lived
-vortex.  This test varies T2*, not an EDR.
+dissipation rate falls (the scenario's decay = "p2p_weather": a low EDR delays
+the onset of the rapid decay, so the vortex the follower meets is stronger).
 
 The pairwise table (jsbsim_wake.sweep.pairwise) on a tiny grid, serially:
 its crossing rule against hand-made percentiles, and the bundled sweep's design.
@@ -32,7 +30,7 @@ duration_s = 8.0
 dt_s = 0.016666666666666666
 [grid]
 "aircraft[1].separation_nm" = [2.5, 6.0]
-"wake_path.decay_t2_star" = [1.5, 4.0]     # the EDR's stand-in: late onset = low EDR
+"atmosphere.edr_m2_s3" = [1e-5, 1e-3, 1e-2]     # m^2/s^3: T2* 3.9, 1.4, 0.35 t0 for the B747
 [random]
 count = 5
 seed = 7
@@ -50,21 +48,25 @@ aircraft = "follower"
 """
 
 
-def test_median_severity_falls_with_separation_and_grows_as_the_decay_onset_comes_later(tmp_path) -> None:
+def test_median_severity_falls_with_separation_and_grows_as_the_edr_falls(tmp_path) -> None:
     path = tmp_path / "mc.toml"
     path.write_text(MONTE_CARLO)
     result = run_sweep(load_sweep(str(path)), ExecOptions(out_dir=tmp_path / "out", workers=2))
     assert result.n_workers == 2
-    assert result.counts == {"completed": 20}, result.first_error()
+    assert result.counts == {"completed": 30}, result.first_error()
     t = read_table(tmp_path / "out" / "results.parquet")
-    sep, t2, rcr = (np.asarray(t[k], dtype=float) for k in ("aircraft[1].separation_nm",
-                                                              "wake_path.decay_t2_star", "peak_rcr"))
-    median = {(s, d): float(np.median(rcr[(sep == s) & (t2 == d)])) for s in (2.5, 6.0) for d in (1.5, 4.0)}
-    for d in (1.5, 4.0):
-        assert median[2.5, d] > 2.0 * median[6.0, d], median
-    for s in (2.5, 6.0):
-        assert median[s, 4.0] > median[s, 1.5], median
-    # the encounter statistics beside the table: per separation, pooled over T2*
+    sep, edr, rcr = (np.asarray(t[k], dtype=float) for k in ("aircraft[1].separation_nm",
+                                                               "atmosphere.edr_m2_s3", "peak_rcr"))
+    levels = (1e-5, 1e-3, 1e-2)
+    median = {(s, e): float(np.median(rcr[(sep == s) & (edr == e)])) for s in (2.5, 6.0) for e in levels}
+    for e in levels:
+        assert median[2.5, e] > 2.0 * median[6.0, e], median
+    # 2.5 NM (the wake about 2 t0 old): the later the rapid decay starts, the harder the encounter
+    assert median[2.5, 1e-5] > median[2.5, 1e-3] > median[2.5, 1e-2], median
+    assert median[2.5, 1e-5] > 2.0 * median[2.5, 1e-2], median
+    # 6 NM (about 4.3 t0): past every onset here, still weaker in the more turbulent air
+    assert median[6.0, 1e-5] > median[6.0, 1e-2], median
+    # the encounter statistics beside the table: per separation, pooled over the EDR
     stats = (tmp_path / "out" / "encounter_statistics.csv").read_text().splitlines()
     header = stats[0].split(",")
     p50 = [float(row.split(",")[header.index("peak_rcr_p50")]) for row in stats[1:]]
