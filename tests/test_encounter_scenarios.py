@@ -84,3 +84,28 @@ def test_follower_rolls_the_way_the_vortex_pushes() -> None:
     window = slice(k, k + 120)
     assert np.abs(p_eff).max() > 0.01
     assert np.sign(np.mean(p[window])) == np.sign(np.mean(p_eff[window]))
+
+
+def test_cruise_crossing_passes_through_a_vortex_and_is_felt() -> None:
+    """The whole bundled crossing (170 s): the A320 crosses the B747's 140-second-old wake 600 ft
+    below, where the pair has sunk to, within a span of a core, with non-trivial figures."""
+    with jw.Session("cruise-crossing") as s:
+        s.reset()
+        while not s.done:
+            s.step()
+        assert s.ok, s.reason
+        loop = s._loop
+        summary = loop.summary
+        span_m = loop.sim.vehicles[loop.sim.telemetry.names.index("crosser")].geometry.span_m
+    [e] = summary.severity
+    assert e.generator == "heavy"
+    assert 30.0 < span_m < 40.0                              # the A320's 34 m
+    assert e.pair.min_distance_m < span_m, e.pair            # through the wake, not 200 m above it
+    assert e.pair.time_within_s > 0.0
+    # the crossing is at 150 s; the wake is met there, not before
+    assert abs(e.pair.t_min_distance_s - 150.0) < 2.0, e.pair
+    f = e.figures
+    assert abs(f.t_peak_rcr_s - 150.0) < 2.0, f
+    assert f.peak_rcr > 0.1, f                               # a crossing at 230 m/s: a short, sharp jolt
+    assert f.peak_delta_n_z > 0.1, f                         # g
+    assert f.time_in_encounter_s > 0.0, f
