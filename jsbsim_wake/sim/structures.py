@@ -30,7 +30,7 @@ from typing import NamedTuple
 
 import numpy as np
 import numpy.typing as npt
-from numba import types
+from numba import njit, types
 from numba.experimental import structref
 
 from jsbsim_wake.physics.coupling import Model
@@ -148,8 +148,10 @@ class Step(structref.StructRefProxy):
     """
 
     def __new__(cls, io, tel, frames, run, wake, receivers, path, turbulence, script, pilot):
-        return structref.StructRefProxy.__new__(cls, io, tel, frames, run, wake, receivers, path, turbulence,
-                                                script, pilot)
+        # numba's own StructRefProxy.__new__ compiles a constructor without the disk cache, in
+        # every process: 4-9 s per worker and per command (measured on the encounter sweep's
+        # warm-up, 2-core VM under load); _new_step is compiled once per signature and cached
+        return _new_step(io, tel, frames, run, wake, receivers, path, turbulence, script, pilot)
 
 
 class StepParts(NamedTuple):
@@ -169,6 +171,12 @@ class StepParts(NamedTuple):
 
 
 structref.define_proxy(Step, StepType, list(StepParts._fields))
+
+
+@njit(cache=True)
+def _new_step(io, tel, frames, run, wake, receivers, path, turbulence, script, pilot):
+    """A :class:`Step` of these structures, built in compiled code (:meth:`Step.__new__`)."""
+    return Step(io, tel, frames, run, wake, receivers, path, turbulence, script, pilot)
 
 
 def new_frames(n: int) -> Frames:
