@@ -18,6 +18,8 @@ def run(args: argparse.Namespace) -> int:
         args.repeats = DEFAULT_SWEEP_REPEATS if args.sweep is not None or args.rl else DEFAULT_REPEATS
     if args.repeats < 1:
         raise InputError(f"--repeats: must be >= 1, got {args.repeats}")
+    if args.limit is not None and (args.sweep is None or args.limit < 1):
+        raise InputError(f"--limit: must be >= 1 and given with --sweep, got {args.limit}")
     if args.coupling:
         return _coupling(args)
     if args.scaling:
@@ -98,15 +100,16 @@ def _sweep(args: argparse.Namespace) -> int:
     from jsbsim_wake.sweep import load_sweep
 
     load_sweep(args.sweep)            # a wrong name is one line, before anything runs
-    r = sb.run(args.sweep, repeats=args.repeats)
+    r = sb.run(args.sweep, repeats=args.repeats, limit=args.limit)
     if args.json:
         print(json.dumps({"sweep": r.as_dict()}, indent=2))
         return 0
-    print(f"`jsbsim-wake sweep {r.sweep}` ({r.n_runs} runs), whole command, median of {args.repeats} "
-          "interleaved repeats")
-    for w, t in zip(r.workers, r.wall_s):
+    what = f"the first {r.n_runs} runs" if r.limit is not None else f"{r.n_runs} runs"
+    print(f"`jsbsim-wake sweep {r.sweep}{'' if r.limit is None else f' --limit {r.limit}'}` ({what}), "
+          f"whole command, median of {args.repeats} interleaved repeats")
+    for w, t, loads in zip(r.workers, r.wall_s, r.all_load):
         label = "serial (--workers 0)" if w == 0 else f"{w} local worker{'s' if w > 1 else ''}"
-        print(f"  {label:<22}{t:8.2f} s   {r.n_runs / t:6.2f} runs/s")
+        print(f"  {label:<22}{t:8.2f} s   {r.n_runs / t:6.2f} runs/s   load before {_loads(loads)}")
     if 1 in r.workers and 2 in r.workers:
         print(f"  speed-up of 2 workers over 1: {r.speedup(2, 1):.2f}x")
     if 0 in r.workers and 2 in r.workers:
@@ -114,11 +117,19 @@ def _sweep(args: argparse.Namespace) -> int:
     c = r.parallel_ceiling
     if c is not None:
         print(f"  two serial sweeps at once   {r.pair_wall_s:8.2f} s   parallel ceiling of this machine "
-              f"{c:.2f}x (2 x serial / this)")
+              f"{c:.2f}x (2 x serial / this)   load before {_loads(r.all_pair_load)}")
         if 1 in r.workers and 2 in r.workers:
             print(f"  2 workers over 1 reach {r.speedup(2, 1) / c:.0%} of the ceiling, "
                   f"over the serial run {r.speedup(2, 0) / c:.0%}")
     return 0
+
+
+def _loads(loads) -> str:
+    """The 1-minute load averages before each repeat, e.g. "5.6-7.1"."""
+    if not loads:
+        return "-"
+    lo, hi = min(loads), max(loads)
+    return f"{lo:.1f}" if abs(hi - lo) < 0.05 else f"{lo:.1f}-{hi:.1f}"
 
 
 def _rl(args: argparse.Namespace) -> int:
@@ -169,6 +180,8 @@ def register(sub: argparse._SubParsersAction) -> None:
     p.add_argument("--sweep", nargs="?", const="formation-map", default=None, metavar="SWEEP",
                    help="time a whole sweep command serially and on 1 and 2 local workers "
                         "(default formation-map), each command in a fresh process")
+    p.add_argument("--limit", type=int, default=None, metavar="N",
+                   help="with --sweep: only the first N runs of the sweep (--limit N on every command)")
     p.add_argument("--turbulence", action="store_true",
                    help="benchmark the shared turbulence field (generation, memory, per-aircraft step)")
     p.add_argument("--rl", action="store_true",
