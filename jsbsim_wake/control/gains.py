@@ -297,6 +297,17 @@ def load_gains(name_or_path: str | Path) -> AircraftGains:
     """
     name, path = _resolve(name_or_path)
     try:
+        st = path.stat()
+    except OSError as exc:
+        raise InputError(f"gains {str(path)!r}: cannot read TOML ({exc})") from None
+    # a sweep's worker loads the same files run after run (about 7 ms each): read once per version
+    return _load_gains_file(name, path, st.st_mtime_ns, st.st_size)
+
+
+@functools.lru_cache(maxsize=64)
+def _load_gains_file(name: str, path: Path, mtime_ns: int, size: int) -> AircraftGains:
+    """The gains in ``path`` (frozen, so shared); the file's mtime and size key the cache."""
+    try:
         with path.open("rb") as fh:
             raw = tomllib.load(fh)
     except (OSError, tomllib.TOMLDecodeError) as exc:
