@@ -91,6 +91,7 @@ SLOW_FILES: frozenset[str] = frozenset({
 
 #: single tests (or parameter cases) in the slow set
 SLOW_TESTS: frozenset[str] = frozenset({
+    'tests/test_encounter_scenarios.py::test_cruise_crossing_passes_through_a_vortex_and_is_felt',
     'tests/test_bench_cli.py::test_bench_json_is_strict_and_the_path_mode_block_measures_its_error',
     'tests/test_bench_scaling.py::test_the_cli_reports_the_v_formation_beside_the_echelons',
     'tests/test_bench_scaling.py::test_the_v_formation_evaluates_exactly_the_generators_ahead',
@@ -99,7 +100,7 @@ SLOW_TESTS: frozenset[str] = frozenset({
     'tests/test_controller_errors.py::test_a_factory_that_fails_is_bad_input_before_anything_flies[not_a_controller-the factory returned int, not a controller]',
     'tests/test_controller_errors.py::test_a_factory_that_fails_is_bad_input_before_anything_flies[raising_factory-the factory raised RuntimeError: no gains for receiver]',
     'tests/test_controller_errors.py::test_the_summary_and_inspect_say_which_aircraft_user_code_flew',
-    'tests/test_encounter_montecarlo.py::test_median_severity_falls_with_separation_and_grows_as_the_decay_onset_comes_later',
+    'tests/test_encounter_montecarlo.py::test_median_severity_falls_with_separation_and_grows_as_the_edr_falls',
     'tests/test_live_clients.py::test_a_client_that_never_reads_is_dropped_and_the_server_ends_with_the_run',
     'tests/test_live_clients.py::test_both_subprotocols_and_none_named_are_served_and_another_is_refused',
     'tests/test_live_clients.py::test_quiet_still_shows_the_address_with_the_chosen_port',
