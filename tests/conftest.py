@@ -82,11 +82,13 @@ sys.path.insert(0, str(Path(__file__).resolve().parent))
 # Listed here by node id so that the split is in one place; a listed id that its
 # file no longer has is an error (a rename must not drop it from CI's slow run).
 
-#: whole files in the slow set: a module-scoped cluster, ground-station fixture or 20-seed statistics
+#: whole files in the slow set: a module-scoped cluster, ground-station fixture, 20-seed statistics, PPO
 SLOW_FILES: frozenset[str] = frozenset({
     "tests/test_turbulence_statistics.py",
     "tests/test_sweep_cluster.py",
     "tests/test_mavlink_gcs_live.py",
+    "tests/test_mavlink_gcs_status.py",     # a live run behind its module fixture; MAVProxy stays quick
+    "tests/test_rl_recipe.py",              # the recipe's 3072-step PPO smoke run
 })
 
 #: single tests (or parameter cases) in the slow set
