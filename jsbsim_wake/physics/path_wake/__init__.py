@@ -92,14 +92,14 @@ from jsbsim_wake.physics.path_wake.history import (Ambient, NodeFrame, Nodes, Ve
                                                    history_seed_straight, node_onset_star, still_air)
 from jsbsim_wake.physics.path_wake.merge import FAR_RATIO, wake_line_integrals
 from jsbsim_wake.physics.path_wake.segment import (ACCEPT_RATIO, MAX_PIECES, SEMI_INFINITE_PROXY_M,
-                                                   far_segment_integrals, segment_distance_m,
+                                                   chord_line_integrals, segment_distance_m,
                                                    segment_line_integrals)
 
 __all__ = [
     "ACCEPT_RATIO", "DECAY_CODE", "FAR_RATIO", "MAX_PIECES", "NEAR_FIELD_CODE", "SEMI_INFINITE_PROXY_M",
     "Ambient", "DecayLaw", "DecayParameters", "NearField", "NodeFrame", "Nodes", "PathWakeConfig", "Transport",
     "Vertices", "VortexMotion", "WakeHistory", "WakeOptions",
-    "decay_factor", "descent_distance_m", "effective_path_wake", "far_segment_integrals",
+    "chord_line_integrals", "decay_factor", "descent_distance_m", "effective_path_wake",
     "gather_vertices", "history_advance", "history_advance_pair", "history_capacity", "history_emit",
     "history_seed_pair", "history_seed_straight", "node_onset_star", "still_air",
     "initial_descent_speed_mps", "path_evaluate", "reference_time_s", "segment_distance_m",

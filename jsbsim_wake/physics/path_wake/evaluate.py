@@ -46,27 +46,34 @@ def gather_vertices(nodes, g, t_s, tips_now_w, gamma_now, R_local_from_world, or
     verts, age_s, g0_out, g_out = out
     cap = pos_w.shape[1]
     n = count[g]
+    R = R_local_from_world
+    r00, r01, r02, r10, r11, r12, r20, r21, r22 = (R[0, 0], R[0, 1], R[0, 2], R[1, 0], R[1, 1], R[1, 2],
+                                                   R[2, 0], R[2, 1], R[2, 2])
+    ox, oy, oz = origin_w[0], origin_w[1], origin_w[2]
     for f in range(2):
-        for j in range(3):
-            acc = 0.0
-            for i in range(3):
-                acc += R_local_from_world[j, i] * (tips_now_w[f, i] - origin_w[i])
-            verts[0, f, j] = acc
+        x, y, z = tips_now_w[f, 0] - ox, tips_now_w[f, 1] - oy, tips_now_w[f, 2] - oz
+        verts[0, f, 0] = r00 * x + r01 * y + r02 * z
+        verts[0, f, 1] = r10 * x + r11 * y + r12 * z
+        verts[0, f, 2] = r20 * x + r21 * y + r22 * z
     age_s[0] = 0.0
     g0_out[0] = gamma_now
     g_out[0] = gamma_now
+    pos, vel, tm, te, g0g, gg = pos_w[g], vel_w[g], t_moved[g], t_emit[g], gamma0[g], gamma[g]
+    # the ring newest first: slots head, head - 1, ..., 0, then cap - 1, ... (no modulo per node)
+    s = head[g]
     for k in range(n):
-        s = (head[g] - k) % cap
-        lag = t_s - t_moved[g, s]      # pair motion: the node moved on by its last velocity (rigid: 0 velocity)
+        lag = t_s - tm[s]      # pair motion: the node moved on by its last velocity (rigid: 0 velocity)
         for f in range(2):
-            for j in range(3):
-                acc = 0.0
-                for i in range(3):
-                    acc += R_local_from_world[j, i] * (pos_w[g, s, f, i] + vel_w[g, s, f, i] * lag - origin_w[i])
-                verts[k + 1, f, j] = acc
-        age_s[k + 1] = t_s - t_emit[g, s]
-        g0_out[k + 1] = gamma0[g, s]
-        g_out[k + 1] = gamma[g, s]
+            x = pos[s, f, 0] + vel[s, f, 0] * lag - ox
+            y = pos[s, f, 1] + vel[s, f, 1] * lag - oy
+            z = pos[s, f, 2] + vel[s, f, 2] * lag - oz
+            verts[k + 1, f, 0] = r00 * x + r01 * y + r02 * z
+            verts[k + 1, f, 1] = r10 * x + r11 * y + r12 * z
+            verts[k + 1, f, 2] = r20 * x + r21 * y + r22 * z
+        age_s[k + 1] = t_s - te[s]
+        g0_out[k + 1] = g0g[s]
+        g_out[k + 1] = gg[s]
+        s = s - 1 if s > 0 else cap - 1
     return n + 1
 
 

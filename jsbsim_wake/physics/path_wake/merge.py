@@ -14,7 +14,7 @@ import math
 import numpy as np
 from numba import njit
 
-from jsbsim_wake.physics.path_wake.segment import (MAX_PIECES, _clamp01, far_segment_integrals,
+from jsbsim_wake.physics.path_wake.segment import (MAX_PIECES, _clamp01, chord_line_integrals,
                                                    segment_line_integrals)
 from jsbsim_wake.physics.vortex import core_parameters
 
@@ -134,21 +134,13 @@ def wake_line_integrals(vertices, options, x_fwd, model, centre, p0, e, I0, I1, 
                     src, dst = A, B
                 else:
                     src, dst = B, A
-                if dc2 >= far * far:
-                    evals += far_segment_integrals(src, dst, g_seg, fam, c, p0, e, I0, I1)
-                    a = j
-                    continue
-                for k in range(6):
-                    evals += segment_line_integrals(src, dst, g_seg, fam, c, p0, e, k, I0, I1,
-                                                    False, stack)
+                evals += chord_line_integrals(src, dst, g_seg, fam, c, p0, e, I0, I1, dc2 >= far * far, stack)
             a = j
     if gamma[0] != 0.0 and near_field == 0:
         for k in range(3):
             A[k] = verts[0, 1, k]
             B[k] = verts[0, 0, k]
-        for k in range(6):
-            evals += segment_line_integrals(A, B, gamma[0], fam, c, p0, e, k, I0, I1,
-                                            False, stack)
+        evals += chord_line_integrals(A, B, gamma[0], fam, c, p0, e, I0, I1, False, stack)
     elif gamma[0] != 0.0:
         for f in range(2):
             for k in range(3):

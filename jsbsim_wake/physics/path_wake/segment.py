@@ -214,23 +214,124 @@ def segment_line_integrals(A, B, gamma, family, c, p0, e, q, I0, I1, semi_infini
     return evals
 
 
+#: below this x = h^2 / c the Gaussian core's 1 - exp(-x) is taken as -expm1(-x) (relative
+#: rounding of 1 - exp(-x) is at most 2.2e-16 / x: 4.4e-15 here)
+_EXPM1_BELOW = 0.05
+
+
+@njit(cache=True, inline="always", fastmath=_FAST)
+def _line_rule(ax, ay, az, r0x, r0y, r0z, L2, px, py, pz, ex, ey, ez, gamma, family, c, tier, I0, I1, q):
+    """Gauss-Legendre rule ``tier`` of the segment A -> A + r0 over the whole half-line
+    p + s e, s in [0, 1], added into I0[q], I1[q]; returns the number of points.
+
+    The velocity of :func:`_segment_velocity`, arranged for one line: r1 = w1 + s e and
+    r2 = w2 + s e (w1 = p - A, w2 = p - B), so r1 x r2 = w1 x w2 + s (r0 x e) and
+    r0.r1 = r0.w1 + s r0.e are set up once per line, and K g/(h^2 L^2) is one division:
+    (r0.r1 n2 - r0.r2 n1) g / (n1 n2 den), with den = |r1 x r2|^2 (+ c L^2 in the
+    rational family) and g = 1 - exp(-x) in the Gaussian one (x = h^2 / c)."""
+    w1x, w1y, w1z = px - ax, py - ay, pz - az
+    w2x, w2y, w2z = w1x - r0x, w1y - r0y, w1z - r0z
+    c0x = w1y * w2z - w1z * w2y
+    c0y = w1z * w2x - w1x * w2z
+    c0z = w1x * w2y - w1y * w2x
+    c1x = r0y * ez - r0z * ey
+    c1y = r0z * ex - r0x * ez
+    c1z = r0x * ey - r0y * ex
+    k1 = r0x * w1x + r0y * w1y + r0z * w1z
+    k2 = r0x * w2x + r0y * w2y + r0z * w2z
+    ke = r0x * ex + r0y * ey + r0z * ez
+    gaussian = family != 0 and c > 0.0
+    cL2 = c * L2 if c > 0.0 else 0.0
+    inv_cL2 = 1.0 / cL2 if gaussian else 0.0
+    npts = _GL_N[tier]
+    j0x = j0y = j0z = j1x = j1y = j1z = 0.0
+    g4pi = gamma / (4.0 * math.pi)
+    for i in range(npts):
+        s = 0.5 + 0.5 * _GL_X[tier, i]
+        w = 0.5 * _GL_W[tier, i]
+        r1x, r1y, r1z = w1x + s * ex, w1y + s * ey, w1z + s * ez
+        r2x, r2y, r2z = w2x + s * ex, w2y + s * ey, w2z + s * ez
+        cx, cy, cz = c0x + s * c1x, c0y + s * c1y, c0z + s * c1z
+        cr2 = cx * cx + cy * cy + cz * cz
+        n1 = math.sqrt(r1x * r1x + r1y * r1y + r1z * r1z)
+        n2 = math.sqrt(r2x * r2x + r2y * r2y + r2z * r2z)
+        num = (k1 + s * ke) * n2 - (k2 + s * ke) * n1
+        if gaussian:
+            x = cr2 * inv_cL2
+            if x < 1e-12:
+                num *= 1.0 - 0.5 * x
+                den = cL2
+            else:
+                if x > 37.0:
+                    pass              # exp(-37) < 1e-16: outside the core to double precision
+                elif x < _EXPM1_BELOW:
+                    num *= -math.expm1(-x)
+                else:
+                    num *= 1.0 - math.exp(-x)
+                den = cr2
+        else:
+            den = cr2 + cL2
+        den *= n1 * n2
+        if den <= 0.0:
+            continue
+        f = g4pi * num / den
+        fx, fy, fz = f * cx, f * cy, f * cz
+        ws = w * s
+        j0x += w * fx
+        j0y += w * fy
+        j0z += w * fz
+        j1x += ws * fx
+        j1y += ws * fy
+        j1z += ws * fz
+    I0[q, 0] += j0x
+    I0[q, 1] += j0y
+    I0[q, 2] += j0z
+    I1[q, 0] += j1x
+    I1[q, 1] += j1y
+    I1[q, 2] += j1z
+    return npts
+
+
 @njit(cache=True, fastmath=_FAST)
-def far_segment_integrals(A, B, gamma, family, c, p0, e, I0, I1):
-    """Two-point Gauss-Legendre on all six half-lines at once, for a segment
-    at least ``FAR_RATIO`` half-line lengths from every point of them (the
-    2-point tier of :func:`segment_line_integrals` without its distance tests).
-    Returns the number of field evaluations."""
-    x = _GL_X[0, 1]
+def chord_line_integrals(A, B, gamma, family, c, p0, e, I0, I1, far, stack):
+    """:func:`segment_line_integrals` of segment A->B on all six half-lines at once; the same rule.
+
+    Each half-line whose whole length passes the acceptance test (distance scale over length
+    >= ACCEPT_RATIO) takes its tier's Gauss-Legendre rule in one piece, set up once per line
+    (:func:`_line_rule`); a line that does not is bisected by :func:`segment_line_integrals`.
+    ``far``: the segment is at least ``FAR_RATIO`` half-line lengths from every point of
+    the lines, so every line takes the 2-point rule without the distance tests
+    (the 2-point tier of every line).  A, B (3,), m; gamma m^2/s; family, c as
+    :func:`~jsbsim_wake.physics.vortex.core_parameters`; p0, e (6, 3) m; I0, I1 (6, 3)
+    accumulate, m/s; ``stack`` (2, MAX_PIECES) scratch.  Returns the number of field
+    evaluations.
+    """
+    ax, ay, az = A[0], A[1], A[2]
+    r0x, r0y, r0z = B[0] - ax, B[1] - ay, B[2] - az
+    L2 = r0x * r0x + r0y * r0y + r0z * r0z
+    if L2 == 0.0:
+        return 0
+    evals = 0
     for q in range(6):
-        for i in range(2):
-            s = 0.5 + (0.5 * x if i == 1 else -0.5 * x)
-            ux, uy, uz = _segment_velocity(A[0], A[1], A[2], B[0], B[1], B[2], p0[q, 0] + s * e[q, 0],
-                                           p0[q, 1] + s * e[q, 1], p0[q, 2] + s * e[q, 2], gamma, family, c)
-            # both weights are 1, halved for s in [0, 1]
-            I0[q, 0] += 0.5 * ux
-            I0[q, 1] += 0.5 * uy
-            I0[q, 2] += 0.5 * uz
-            I1[q, 0] += 0.5 * s * ux
-            I1[q, 1] += 0.5 * s * uy
-            I1[q, 2] += 0.5 * s * uz
-    return 12
+        px, py, pz = p0[q, 0], p0[q, 1], p0[q, 2]
+        ex, ey, ez = e[q, 0], e[q, 1], e[q, 2]
+        if far:
+            tier = 0
+        else:
+            d = _segment_distance(px, py, pz, ex, ey, ez, ax, ay, az, r0x, r0y, r0z)
+            length = math.sqrt(ex * ex + ey * ey + ez * ez)
+            ratio = math.sqrt(d * d + c) / length if length > 0.0 else np.inf
+            if ratio < ACCEPT_RATIO:
+                evals += segment_line_integrals(A, B, gamma, family, c, p0, e, q, I0, I1, False, stack)
+                continue
+            if ratio >= _TIER_RATIO[0]:
+                tier = 0
+            elif ratio >= _TIER_RATIO[1]:
+                tier = 1
+            elif ratio >= _TIER_RATIO[2]:
+                tier = 2
+            else:
+                tier = 3
+        evals += _line_rule(ax, ay, az, r0x, r0y, r0z, L2, px, py, pz, ex, ey, ez, gamma, family, c, tier,
+                            I0, I1, q)
+    return evals
