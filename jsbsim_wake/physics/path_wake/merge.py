@@ -34,6 +34,28 @@ def _point_segment_distance2(px, py, pz, A, B):
 
 
 @njit(cache=True)
+def _nearest_native(verts, centre, f, a0, a1, best):
+    """The native segment of filament f between vertices a0 and a1 nearest the centre, searched
+    in order, the first strictly nearer than ``best`` (m^2) winning: (its squared distance,
+    its start index, the parameter of the nearest point on it); (best, -1, 0) if none is."""
+    a_min = -1
+    t_min = 0.0
+    for a in range(a0, a1):
+        dx, dy, dz = (verts[a + 1, f, 0] - verts[a, f, 0], verts[a + 1, f, 1] - verts[a, f, 1],
+                      verts[a + 1, f, 2] - verts[a, f, 2])
+        wx, wy, wz = centre[0] - verts[a, f, 0], centre[1] - verts[a, f, 1], centre[2] - verts[a, f, 2]
+        L2 = dx * dx + dy * dy + dz * dz
+        t = 0.0 if L2 <= 0.0 else _clamp01((wx * dx + wy * dy + wz * dz) / L2)
+        ex, ey, ez = wx - t * dx, wy - t * dy, wz - t * dz
+        d2 = ex * ex + ey * ey + ez * ez
+        if d2 < best:
+            best = d2
+            a_min = a
+            t_min = t
+    return best, a_min, t_min
+
+
+@njit(cache=True)
 def wake_line_integrals(vertices, options, x_fwd, model, centre, p0, e, I0, I1, diag):
     """Add one generator's path wake to the half-line integrals of one receiver.
 
@@ -61,47 +83,23 @@ def wake_line_integrals(vertices, options, x_fwd, model, centre, p0, e, I0, I1, 
     A = np.empty(3)
     B = np.empty(3)
     stack = np.empty((2, MAX_PIECES))
-    # the vortex age at the receiver: at the wake's point nearest its c.m.; every
-    # segment's core uses it (the paper's convention, Sec. IV: the points of one
-    # receiver share one age), while each segment keeps its own decayed Gamma
-    best = np.inf
-    tau_rx = 0.0
-    g0_rx = gamma0[0]
-    for f in range(2):
-        for a in range(nv - 1):
-            dx, dy, dz = (verts[a + 1, f, 0] - verts[a, f, 0], verts[a + 1, f, 1] - verts[a, f, 1],
-                          verts[a + 1, f, 2] - verts[a, f, 2])
-            wx, wy, wz = centre[0] - verts[a, f, 0], centre[1] - verts[a, f, 1], centre[2] - verts[a, f, 2]
-            L2 = dx * dx + dy * dy + dz * dz
-            t = 0.0 if L2 <= 0.0 else _clamp01((wx * dx + wy * dy + wz * dz) / L2)
-            ex, ey, ez = wx - t * dx, wy - t * dy, wz - t * dz
-            d2 = ex * ex + ey * ey + ez * ez
-            if d2 < best:
-                best = d2
-                tau_rx = age_s[a] + t * (age_s[a + 1] - age_s[a])
-                g0_rx = gamma0[a] + t * (gamma0[a + 1] - gamma0[a])
-                diag[1] = gamma[a] + t * (gamma[a + 1] - gamma[a])
-    fam, rc, c = core_parameters(model_code, core_coefficient, viscosity_m2_s, tau_rx, g0_rx)
-    diag[0] = tau_rx
-    diag[2] = rc
-    diag[3] = math.sqrt(best)
     merge2 = merge_ratio * merge_ratio
     cull2 = cull_distance_m * cull_distance_m
-    # reach of the receiver's lines from its centre, and their longest length
-    reach = 0.0
-    longest = 0.0
-    for k in range(6):
-        l2 = e[k, 0] ** 2 + e[k, 1] ** 2 + e[k, 2] ** 2
-        longest = max(longest, math.sqrt(l2))
-        for end in range(2):
-            r2 = ((p0[k, 0] + end * e[k, 0] - centre[0]) ** 2 + (p0[k, 1] + end * e[k, 1] - centre[1]) ** 2
-                  + (p0[k, 2] + end * e[k, 2] - centre[2]) ** 2)
-            reach = max(reach, math.sqrt(r2))
-    far = reach + FAR_RATIO * longest
+    # 1. the chords, filament by filament, newest first: native segment a -> a+1, extended while
+    # the chord stays short against its distance.  Each keeps its Gamma (length-averaged), its
+    # squared distance to the centre and a bound on how far its native segments stray from it
+    # (they lie in the ellipsoid of foci A, B and major axis their length: semi-minor axis)
+    n_max = 2 * max(nv - 1, 1)
+    ch_f = np.empty(n_max, dtype=np.int64)
+    ch_a = np.empty(n_max, dtype=np.int64)
+    ch_j = np.empty(n_max, dtype=np.int64)
+    ch_g = np.empty(n_max)
+    ch_d2 = np.empty(n_max)
+    ch_lb2 = np.empty(n_max)
+    n_ch = 0
     for f in range(2):
         a = 0
         while a < nv - 1:
-            # native segment a -> a+1, then extend the chord while it stays short against its distance
             j = a + 1
             seg_len = math.sqrt((verts[j, f, 0] - verts[a, f, 0]) ** 2 + (verts[j, f, 1] - verts[a, f, 1]) ** 2
                                 + (verts[j, f, 2] - verts[a, f, 2]) ** 2)
@@ -123,19 +121,78 @@ def wake_line_integrals(vertices, options, x_fwd, model, centre, p0, e, I0, I1, 
             for k in range(3):
                 A[k] = verts[a, f, k]
                 B[k] = verts[j, f, k]
-            if L_acc > 0.0:
-                g_seg = g_acc / L_acc
+            ch_f[n_ch] = f
+            ch_a[n_ch] = a
+            ch_j[n_ch] = j
+            ch_g[n_ch] = g_acc / L_acc if L_acc > 0.0 else gamma[a]
+            d2 = _point_segment_distance2(centre[0], centre[1], centre[2], A, B)
+            ch_d2[n_ch] = d2
+            if j == a + 1:
+                ch_lb2[n_ch] = d2
             else:
-                g_seg = gamma[a]
-            dc2 = _point_segment_distance2(centre[0], centre[1], centre[2], A, B)
-            if g_seg != 0.0 and dc2 <= cull2:
-                # right filament: vortex line aft (newer -> older); left: forward
-                if f == 0:
-                    src, dst = A, B
-                else:
-                    src, dst = B, A
-                evals += chord_line_integrals(src, dst, g_seg, fam, c, p0, e, I0, I1, dc2 >= far * far, stack)
+                L2 = (B[0] - A[0]) ** 2 + (B[1] - A[1]) ** 2 + (B[2] - A[2]) ** 2
+                # the semi-minor axis, widened against rounding
+                stray = 0.5 * math.sqrt(max(L_acc * L_acc - L2, 0.0)) * (1.0 + 1e-9) + 1e-9 * L_acc
+                lb = math.sqrt(d2) - stray
+                ch_lb2[n_ch] = lb * lb if lb > 0.0 else 0.0
+            n_ch += 1
             a = j
+    # 2. the vortex age at the receiver: at the wake's point nearest its c.m.; every segment's
+    # core uses it (the paper's convention, Sec. IV: the points of one receiver share one age),
+    # while each segment keeps its own decayed Gamma.  Only the chords whose native segments
+    # can come nearer than the nearest found so far are searched, in the order of the full
+    # search (the first segment at the least distance wins): the same segment as searching all
+    upper = np.inf
+    if n_ch > 0:
+        first = 0
+        for q in range(1, n_ch):
+            if ch_lb2[q] < ch_lb2[first]:
+                first = q
+        upper = _nearest_native(verts, centre, ch_f[first], ch_a[first], ch_j[first], np.inf)[0]
+    best = np.inf
+    best_a = 0
+    best_t = 0.0
+    for q in range(n_ch):
+        if ch_lb2[q] > upper:
+            continue
+        d2, a_min, t_min = _nearest_native(verts, centre, ch_f[q], ch_a[q], ch_j[q], best)
+        if d2 < best:
+            best, best_a, best_t = d2, a_min, t_min
+    a, t = best_a, best_t
+    tau_rx = 0.0
+    g0_rx = gamma0[0]
+    if n_ch > 0:
+        tau_rx = age_s[a] + t * (age_s[a + 1] - age_s[a])
+        g0_rx = gamma0[a] + t * (gamma0[a + 1] - gamma0[a])
+        diag[1] = gamma[a] + t * (gamma[a + 1] - gamma[a])
+    fam, rc, c = core_parameters(model_code, core_coefficient, viscosity_m2_s, tau_rx, g0_rx)
+    diag[0] = tau_rx
+    diag[2] = rc
+    diag[3] = math.sqrt(best)
+    # reach of the receiver's lines from its centre, and their longest length
+    reach = 0.0
+    longest = 0.0
+    for k in range(6):
+        l2 = e[k, 0] ** 2 + e[k, 1] ** 2 + e[k, 2] ** 2
+        longest = max(longest, math.sqrt(l2))
+        for end in range(2):
+            r2 = ((p0[k, 0] + end * e[k, 0] - centre[0]) ** 2 + (p0[k, 1] + end * e[k, 1] - centre[1]) ** 2
+                  + (p0[k, 2] + end * e[k, 2] - centre[2]) ** 2)
+            reach = max(reach, math.sqrt(r2))
+    far = reach + FAR_RATIO * longest
+    # 3. the chords' fields, culled beyond cull_distance_m
+    for q in range(n_ch):
+        g_seg = ch_g[q]
+        dc2 = ch_d2[q]
+        if g_seg == 0.0 or dc2 > cull2:
+            continue
+        f, a, j = ch_f[q], ch_a[q], ch_j[q]
+        # right filament: vortex line aft (newer -> older); left: forward
+        src, dst = (a, j) if f == 0 else (j, a)
+        for k in range(3):
+            A[k] = verts[src, f, k]
+            B[k] = verts[dst, f, k]
+        evals += chord_line_integrals(A, B, g_seg, fam, c, p0, e, I0, I1, dc2 >= far * far, stack)
     if gamma[0] != 0.0 and near_field == 0:
         for k in range(3):
             A[k] = verts[0, 1, k]
