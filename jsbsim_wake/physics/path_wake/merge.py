@@ -105,12 +105,15 @@ def wake_line_integrals(vertices, options, x_fwd, model, centre, p0, e, I0, I1, 
                                 + (verts[j, f, 2] - verts[a, f, 2]) ** 2)
             L_acc = seg_len
             g_acc = seg_len * 0.5 * (gamma[a] + gamma[j])
+            ax, ay, az = verts[a, f, 0], verts[a, f, 1], verts[a, f, 2]
+            wx, wy, wz = centre[0] - ax, centre[1] - ay, centre[2] - az
             while j + 1 < nv:
-                for k in range(3):
-                    A[k] = verts[a, f, k]
-                    B[k] = verts[j + 1, f, k]
-                chord2 = (B[0] - A[0]) ** 2 + (B[1] - A[1]) ** 2 + (B[2] - A[2]) ** 2
-                if chord2 > merge2 * _point_segment_distance2(centre[0], centre[1], centre[2], A, B):
+                # the squared distance of the centre to the chord a -> j+1 (_point_segment_distance2)
+                dx, dy, dz = verts[j + 1, f, 0] - ax, verts[j + 1, f, 1] - ay, verts[j + 1, f, 2] - az
+                chord2 = dx * dx + dy * dy + dz * dz
+                t = 0.0 if chord2 <= 0.0 else _clamp01((wx * dx + wy * dy + wz * dz) / chord2)
+                ex, ey, ez = wx - t * dx, wy - t * dy, wz - t * dz
+                if chord2 > merge2 * (ex * ex + ey * ey + ez * ez):
                     break
                 sl = math.sqrt((verts[j + 1, f, 0] - verts[j, f, 0]) ** 2
                                + (verts[j + 1, f, 1] - verts[j, f, 1]) ** 2
