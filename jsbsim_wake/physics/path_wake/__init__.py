@@ -68,7 +68,22 @@ pair then evolves:
   length-averaged; exact on straight stretches, in a turn the chord's sag
   is at most d/(8R) of its distance), chords farther than
   ``cull_distance_m`` are dropped, and chords beyond ``FAR_RATIO`` half-line
-  lengths take the 2-point rule on all six lines at once.
+  lengths take the 2-point rule on all six lines at once.  Each chord is
+  integrated on all six lines by one kernel (:func:`chord_line_integrals`:
+  the cross product r1 x r2 is linear along a line, so it is set up once per
+  line and a point costs two norms, one division and the core's exponential).
+  The vortex age at the receiver is searched only in the chords whose native
+  segments can come nearest (a merged chord's segments lie in the ellipsoid of
+  foci its ends and major axis their length), which finds the same segment as
+  searching all of them.
+* **accuracy** (tests/test_path_chord_kernel.py, against the brute-force
+  reference of :func:`jsbsim_wake.bench.path.reference_outputs`): in contact in
+  the racetrack's turn (3 s and 180 s of history), 2 and 3 NM behind a heavy on
+  approach (180 s, pair motion, ground, weather decay), in a core and crossing
+  the wake, every output is within 1e-4 m/s (wind), 2e-5 1/s (gradients) and
+  1e-5 rad/s (rates) plus 3e-4 of its group's largest value; on the bench's
+  racetrack contact and approach states the wind is within 2e-5 m/s and the
+  rates within 4e-7 rad/s (3 s: 1.1e-6 m/s, 3.2e-7 rad/s).
 
 Sense of rotation as in the README, Conventions: the right-tip vortex turns counterclockwise
 seen from behind; its vortex line runs aft along the right filament, forward

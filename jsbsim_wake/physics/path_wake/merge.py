@@ -3,7 +3,8 @@
 Stretches of the wake are merged into chords no longer than ``merge_ratio`` times
 their distance to the receiver, chords beyond ``cull_distance_m`` are dropped and far
 chords take the 2-point rule; the rest goes through the segment kernel
-(:mod:`.segment`).  The filaments close through the bound vortex or continue ahead
+(:mod:`.segment`).  The chords are laid first; the vortex age at the receiver is then
+searched in those that can hold the nearest native segment, and the chords' fields summed.  The filaments close through the bound vortex or continue ahead
 (:class:`~jsbsim_wake.physics.path_wake.config.NearField`).
 """
 

@@ -2,7 +2,8 @@
 
 The induced velocity of a segment A->B (and of a semi-infinite line) and its adaptive
 Gauss-Legendre line integrals I0 = int W ds, I1 = int s W ds along one receiver
-half-line (see :mod:`jsbsim_wake.physics.path_wake` for the formulas and tolerances).
+half-line (see :mod:`jsbsim_wake.physics.path_wake` for the formulas and tolerances);
+:func:`chord_line_integrals` takes one segment on all six half-lines with the same rule.
 """
 
 from __future__ import annotations
@@ -303,8 +304,13 @@ def chord_line_integrals(A, B, gamma, family, c, p0, e, I0, I1, far, stack):
     the lines, so every line takes the 2-point rule without the distance tests
     (the 2-point tier of every line).  A, B (3,), m; gamma m^2/s; family, c as
     :func:`~jsbsim_wake.physics.vortex.core_parameters`; p0, e (6, 3) m; I0, I1 (6, 3)
-    accumulate, m/s; ``stack`` (2, MAX_PIECES) scratch.  Returns the number of field
-    evaluations.
+    accumulate, m/s (the frame of A, B, p0 and e); ``stack`` (2, MAX_PIECES) scratch.
+    Returns the number of field evaluations.
+
+    Error: the rule of :func:`segment_line_integrals` (the Bernstein-ellipse bound of each
+    accepted piece's tier below 1e-6 of the segment's field there, module docstring of
+    :mod:`jsbsim_wake.physics.path_wake`); the two agree to 1e-12 of the largest integral
+    (tests/test_path_chord_kernel.py).
     """
     ax, ay, az = A[0], A[1], A[2]
     r0x, r0y, r0z = B[0] - ax, B[1] - ay, B[2] - az
