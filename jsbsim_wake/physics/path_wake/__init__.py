@@ -82,8 +82,8 @@ pair then evolves:
   approach (180 s, pair motion, ground, weather decay), in a core and crossing
   the wake, every output is within 1e-4 m/s (wind), 2e-5 1/s (gradients) and
   1e-5 rad/s (rates) plus 3e-4 of its group's largest value; on the bench's
-  racetrack contact and approach states the wind is within 2e-5 m/s and the
-  rates within 4e-7 rad/s (3 s: 1.1e-6 m/s, 3.2e-7 rad/s).
+  racetrack contact (3 s and 180 s) and approach states the wind is within
+  2e-5 m/s and the rates within 1.1e-6 rad/s (3 s: 1.1e-6 m/s, 3.2e-7 rad/s).
 
 Sense of rotation as in the README, Conventions: the right-tip vortex turns counterclockwise
 seen from behind; its vortex line runs aft along the right filament, forward
