@@ -157,6 +157,39 @@ def test_sync_and_async_vector_envs_fly_the_same_episodes() -> None:
     assert np.all((ra <= 0) & (ra >= -1) | (ra == 0))
 
 
+SLIM_KEYS = {"t_s", "station_error_m", "rms_error_m", "termination", "reason", "start"}
+
+
+def test_slim_info_carries_the_full_infos_floats_through_an_async_vector_env() -> None:
+    full = gymnasium.vector.AsyncVectorEnv([_make(), _make()])
+    slim = gymnasium.vector.AsyncVectorEnv([lambda: gymnasium.make(ENV_ID, duration_s=1.0, info="slim")] * 2)
+    rng = np.random.default_rng(5)
+    (obs_f, info_f), (obs_s, info_s) = full.reset(seed=[11, 12]), slim.reset(seed=[11, 12])
+    np.testing.assert_array_equal(obs_f, obs_s)
+    ended = 0
+    for n in range(25):             # past the end of the 20-step episodes, into the next ones
+        a = rng.uniform(-0.2, 0.2, (2, 4)).astype(np.float32)
+        obs_f, r_f, term_f, trunc_f, info_f = full.step(a)
+        obs_s, r_s, term_s, trunc_s, info_s = slim.step(a)
+        np.testing.assert_array_equal(obs_f, obs_s)
+        np.testing.assert_array_equal(r_f, r_s)
+        assert {k.lstrip("_") for k in info_s} <= SLIM_KEYS
+        for key in ("t_s", "station_error_m", "rms_error_m"):
+            assert info_s[key].dtype == np.float64
+            np.testing.assert_array_equal(info_s[key], info_f[key])
+        if (trunc_s | term_s).any():
+            # the episode's end names its termination (none: it ran its 1 s) and the run's reason
+            ended += 1
+            assert info_s["_termination"].tolist() == (trunc_s | term_s).tolist()
+            assert info_s["termination"].tolist() == info_f["termination"].tolist() == [None, None]
+            assert info_s["reason"].tolist() == info_f["reason"].tolist() == ["completed", "completed"]
+        else:
+            assert "termination" not in info_s and "reason" not in info_s
+    assert ended == 1
+    full.close()
+    slim.close()
+
+
 # ------------------------------------------------------------ Stable-Baselines3
 def test_sb3_env_checker_and_make_vec_env() -> None:
     _sb3()

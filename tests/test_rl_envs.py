@@ -305,6 +305,33 @@ def test_parallel_agents_act_on_their_own_trailer() -> None:
     env.close()
 
 
+def test_the_slim_info_is_the_full_infos_floats_and_its_end() -> None:
+    from jsbsim_wake.rl.evaluate import evaluate
+    full = StationKeepingEnv("refueling-contact", turbulence_severity=0)
+    slim = StationKeepingEnv("refueling-contact", turbulence_severity=0, info="slim")
+    (_, a), (_, b) = full.reset(seed=4), slim.reset(seed=4)
+    assert set(b) == {"t_s", "station_error_m", "rms_error_m", "start"} and b["start"] == a["start"]
+    dive = np.zeros(4, dtype=np.float32)
+    dive[CTL.ELEVATOR], dive[CTL.THROTTLE] = 1.0, 1.0            # loses the station: a termination
+    done = False
+    while not done:
+        *_, term_a, trunc_a, a = full.step(dive)
+        *_, term_b, trunc_b, b = slim.step(dive)
+        assert (term_a, trunc_a) == (term_b, trunc_b)
+        done = term_b or trunc_b
+        assert set(b) == ({"t_s", "station_error_m", "rms_error_m"} | ({"termination", "reason"} if done else set()))
+        assert all(type(b[k]) is float for k in ("t_s", "station_error_m", "rms_error_m"))
+        assert {k: b[k] for k in b} == {k: a[k] for k in b}
+    assert b["termination"] == "station_lost" and b["reason"].startswith("terminated: station lost")
+    full.close()
+    slim.close()
+    # the evaluation reads only the slim keys: both fly the same episodes to the same results
+    kw = {"task": "station-keeping", "duration_s": 2.0}
+    assert evaluate(lambda o: np.zeros(4), [1, 2], **kw) == evaluate(lambda o: np.zeros(4), [1, 2], info="slim", **kw)
+    with pytest.raises(InputError, match="info: must be one of full, slim, got 'tiny'"):
+        StationKeepingEnv(info="tiny")
+
+
 # ------------------------------------------------------------------ faults
 def test_a_termination_ends_the_episode_with_the_penalty_and_its_reason_recorded(tmp_path: Path) -> None:
     out = tmp_path / "dive.mcap"

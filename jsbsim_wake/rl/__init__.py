@@ -13,7 +13,7 @@
 
 Modules: :mod:`~.tasks` (the tasks), :mod:`~.layout` (the observation
 columns :class:`OBS`, their scales, the action modes and the spaces),
-:mod:`~.reward`, :mod:`~.termination`, :mod:`~.flight` (the core the
+:mod:`~.reward`, :mod:`~.termination`, :mod:`~.info` (the info dicts), :mod:`~.flight` (the core the
 environments share), :mod:`~.gym_env`, :mod:`~.parallel_env`,
 :mod:`~.station_keeping_v0`, :mod:`~.render`, :mod:`~.evaluate`,
 :mod:`~.registration`, :mod:`~.bench` (throughput).
@@ -47,6 +47,7 @@ _API = {
     "CTL": "jsbsim_wake.sim.observation",
     "RewardWeights": "jsbsim_wake.rl.reward",
     "Termination": "jsbsim_wake.rl.termination",
+    "InfoLevel": "jsbsim_wake.rl.info",
     "EpisodeLimits": "jsbsim_wake.rl.termination",
     "evaluate": "jsbsim_wake.rl.evaluate",
     "env_steps_per_s": "jsbsim_wake.rl.bench",

@@ -27,6 +27,7 @@ import numpy as np
 
 from jsbsim_wake.control.layout import CTL
 from jsbsim_wake.errors import InputError, RunFault
+from jsbsim_wake.rl.info import InfoLevel
 from jsbsim_wake.rl.kernels import (N_TRIM, TRIM, clip_actions, fill_observations, held_controls,
                                     reward_terms, scale_observations)
 from jsbsim_wake.rl.layout import (CONTROL_HIGH, CONTROL_LOW, ERR_INT_TAU_S, N_OBS, OBS, OBS_BOUND, OBS_DTYPE,
@@ -279,20 +280,27 @@ class Flight:
         """RMS station error of agent j over the environment steps of this episode so far, m (NaN before one)."""
         return math.sqrt(self._sq_error[j] / self.env_steps) if self.env_steps else math.nan
 
-    def info(self, j: int, stale: bool = False) -> dict:
-        """The info dict of agent j (see the environments' docstrings)."""
+    def info(self, j: int, stale: bool = False, level: InfoLevel = InfoLevel.FULL) -> dict:
+        """The info dict of agent j at ``level`` (:mod:`~jsbsim_wake.rl.info`; the environments' docstrings)."""
         s = self.session
-        i = int(self.index[j])
         si = self._si[j]
-        info = {"reason": s.reason, "ok": s.ok, "t_s": s.t_s,
-                "termination": None if self.termination is None else self.termination.value,
-                "observation_si": si.copy(),
-                "station_error_m": math.sqrt(si[OBS.ERR_X_M] ** 2 + si[OBS.ERR_Y_M] ** 2 + si[OBS.ERR_Z_M] ** 2),
-                "rms_error_m": self.rms_error_m(j),
-                "reward_terms": dict(zip(TERM_NAMES, self._terms[j].tolist())),
-                "builtin_controls": s.builtin_controls[i].copy(),
-                "controls": self._u[j].copy(),
-                "observation_stale": stale}
+        error = math.sqrt(si[OBS.ERR_X_M] ** 2 + si[OBS.ERR_Y_M] ** 2 + si[OBS.ERR_Z_M] ** 2)
+        if level is InfoLevel.SLIM:
+            info: dict = {"t_s": s.t_s, "station_error_m": error, "rms_error_m": self.rms_error_m(j)}
+            if s.done:
+                info["termination"] = None if self.termination is None else self.termination.value
+                info["reason"] = s.reason
+        else:
+            i = int(self.index[j])
+            info = {"reason": s.reason, "ok": s.ok, "t_s": s.t_s,
+                    "termination": None if self.termination is None else self.termination.value,
+                    "observation_si": si.copy(),
+                    "station_error_m": error,
+                    "rms_error_m": self.rms_error_m(j),
+                    "reward_terms": dict(zip(TERM_NAMES, self._terms[j].tolist())),
+                    "builtin_controls": s.builtin_controls[i].copy(),
+                    "controls": self._u[j].copy(),
+                    "observation_stale": stale}
         if self.env_steps == 0 and self.starts is not None:
             info["start"] = self.starts.get(self.names[j])
         return info

@@ -24,6 +24,7 @@ import numpy as np
 
 from jsbsim_wake.errors import InputError
 from jsbsim_wake.rl.flight import Flight
+from jsbsim_wake.rl.info import InfoLevel
 from jsbsim_wake.rl.layout import OBS, action_space, observation_space
 from jsbsim_wake.rl.render import TRACK_S, render_frame
 from jsbsim_wake.rl.reward import RewardWeights
@@ -95,13 +96,16 @@ class StationKeepingEnv(gymnasium.Env[np.ndarray, np.ndarray]):
     wake: the wake coupling on (False: as if solo).
     render_mode: None or ``"rgb_array"`` (:mod:`~jsbsim_wake.rl.render`;
         ``metadata["render_fps"]`` is ``agent_hz``, a frame per step).
+    info: ``"full"`` (default, the keys below) or ``"slim"`` (three floats
+        per step, the termination and reason at an episode's end: for
+        vector environments; :mod:`~jsbsim_wake.rl.info`).
 
     ``reset(seed=s)`` seeds the environment's generator, from which each
     episode's start offsets and turbulence seed are drawn; every episode
     flies FDMs reset exactly to a fresh load, so the same seed gives the same
     episode bit for bit.
 
-    ``info``: ``reason`` (the run's: "running", "completed", "diverged: ...",
+    ``info`` (full): ``reason`` (the run's: "running", "completed", "diverged: ...",
     "terminated: station lost ..."), ``ok``, ``t_s`` (simulation time, s),
     ``termination`` (None, or a :class:`~jsbsim_wake.rl.termination.Termination`
     value: "station_lost", "upset", "stall", "crash", "separation", ...),
@@ -122,8 +126,10 @@ class StationKeepingEnv(gymnasium.Env[np.ndarray, np.ndarray]):
                  residual: bool = False, authority=None, agent_hz: float | None = None,
                  reward: RewardWeights | dict | None = None, limits: EpisodeLimits | None = None,
                  out: str | os.PathLike[str] | None = None, wake: bool = True,
-                 render_mode: str | None = None, **task_options: Any) -> None:
+                 render_mode: str | None = None, info: InfoLevel | str = InfoLevel.FULL,
+                 **task_options: Any) -> None:
         self.render_mode = check_render_mode(render_mode)
+        self.info_level = InfoLevel.coerce(info)
         if aircraft is not None and not isinstance(aircraft, str):
             raise InputError(f"aircraft: must be a trailer's name, got {aircraft!r}")
         t = task_with_overrides(resolve_task(task, scenario, "station-keeping"), task_options)
@@ -158,8 +164,8 @@ class StationKeepingEnv(gymnasium.Env[np.ndarray, np.ndarray]):
         super().reset(seed=seed)
         obs = self._flight.reset(self.np_random)
         self._track.clear()
-        self._track.append(self._flight.observations_si[0, OBS.ERR_X_M:OBS.ERR_Z_M + 1].copy())
-        return obs[0].copy(), self._flight.info(0)
+        self._remember_track()
+        return obs[0].copy(), self._flight.info(0, level=self.info_level)
 
     def step(self, action: np.ndarray) -> tuple[np.ndarray, float, bool, bool, dict[str, Any]]:
         """Hold ``action`` (CTL columns, [-1, 1]) for one agent period; see the class docstring."""
@@ -168,9 +174,14 @@ class StationKeepingEnv(gymnasium.Env[np.ndarray, np.ndarray]):
             raise InputError(f"action: must have shape ({N_CTRL},) (aileron, elevator, rudder, throttle), "
                              f"got {a.shape}")
         r = self._flight.step(self._flight.clip(a.reshape(1, N_CTRL)))
-        self._track.append(self._flight.observations_si[0, OBS.ERR_X_M:OBS.ERR_Z_M + 1].copy())
+        self._remember_track()
         return (r.observations[0].copy(), float(r.rewards[0]), r.terminated, r.truncated,
-                self._flight.info(0, r.stale))
+                self._flight.info(0, r.stale, self.info_level))
+
+    def _remember_track(self) -> None:
+        # the rendered frame's trail; nothing to keep for an environment that never renders
+        if self.render_mode is not None:
+            self._track.append(self._flight.observations_si[0, OBS.ERR_X_M:OBS.ERR_Z_M + 1].copy())
 
     def render(self) -> np.ndarray | None:
         """The current frame (``render_mode="rgb_array"``), (200, 600, 3) uint8; None without a render mode."""

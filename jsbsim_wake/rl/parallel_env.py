@@ -28,6 +28,7 @@ from pettingzoo import ParallelEnv
 from jsbsim_wake.errors import InputError
 from jsbsim_wake.rl.flight import Flight
 from jsbsim_wake.rl.gym_env import RENDER_MODES, check_render_mode, task_with_overrides
+from jsbsim_wake.rl.info import InfoLevel
 from jsbsim_wake.rl.layout import OBS, action_space, observation_space
 from jsbsim_wake.rl.render import TRACK_S
 from jsbsim_wake.rl.reward import RewardWeights
@@ -58,8 +59,10 @@ class StationKeepingParallelEnv(ParallelEnv):
                  agent_hz: float | None = None,
                  reward: RewardWeights | dict | None = None, limits: EpisodeLimits | None = None,
                  out: str | os.PathLike[str] | None = None, wake: bool = True,
-                 render_mode: str | None = None, **task_options: Any) -> None:
+                 render_mode: str | None = None, info: InfoLevel | str = InfoLevel.FULL,
+                 **task_options: Any) -> None:
         self.render_mode = check_render_mode(render_mode)
+        self.info_level = InfoLevel.coerce(info)
         if isinstance(aircraft, str):
             aircraft = [aircraft]
         t = task_with_overrides(resolve_task(task, scenario, "echelon"), task_options)
@@ -102,7 +105,7 @@ class StationKeepingParallelEnv(ParallelEnv):
         self._track.clear()
         self._track.append(self._flight.observations_si[0, OBS.ERR_X_M:OBS.ERR_Z_M + 1].copy())
         return ({a: obs[j].copy() for j, a in enumerate(self.agents)},
-                {a: self._flight.info(j) for j, a in enumerate(self.agents)})
+                {a: self._flight.info(j, level=self.info_level) for j, a in enumerate(self.agents)})
 
     def step(self, actions: dict[str, np.ndarray]):
         """Hold every agent's action for one agent period."""
@@ -128,7 +131,7 @@ class StationKeepingParallelEnv(ParallelEnv):
         rewards = {n: float(r.rewards[j]) for j, n in enumerate(names)}
         terminations = dict.fromkeys(names, r.terminated)
         truncations = dict.fromkeys(names, r.truncated)
-        infos = {n: self._flight.info(j, r.stale) for j, n in enumerate(names)}
+        infos = {n: self._flight.info(j, r.stale, self.info_level) for j, n in enumerate(names)}
         if r.terminated or r.truncated:
             self.agents = []
         return obs, rewards, terminations, truncations, infos
