@@ -8,7 +8,12 @@
   machine's **parallel ceiling**: one process stepping an environment alone,
   then two such processes at once; the ceiling is their summed rate over the
   lone one's (2.0 on two idle cores, less when other work shares them).  The
-  speed-up of two async environments over one is reported beside it.
+  speed-up of two async environments over one is reported beside it.  The
+  environments give the slim info (``info="slim"``,
+  :mod:`~jsbsim_wake.rl.info`), the setting for vector use; one more
+  AsyncVectorEnv with one environment and the full info shows what the
+  full dict costs on that path.  The machine's load average is read before
+  and after.
 
 The agents fly a zero residual (the built-in autopilot's controls, so the
 episodes never fault) with no recording; residual mode is the costlier path
@@ -68,9 +73,12 @@ class VectorThroughput:
     inprocess_steps_per_s: float    #: one environment stepped in this process, no vector wrapper
     async1_steps_per_s: float       #: AsyncVectorEnv, one environment (its own process)
     async2_steps_per_s: float       #: AsyncVectorEnv, two environments (two processes), both counted
+    async1_full_steps_per_s: float  #: AsyncVectorEnv, one environment giving the full info
     solo_steps_per_s: float         #: one process stepping its own environment alone
     pair_steps_per_s: float         #: two such processes at once, summed
     cpu_count: int
+    load_before: float              #: the 1-minute load average before the first block
+    load_after: float               #: and after the last
 
     @property
     def speedup(self) -> float:
@@ -87,9 +95,9 @@ class VectorThroughput:
                 "speedup_of_ceiling": self.speedup / self.ceiling}
 
 
-def _make(task: str):
+def _make(task: str, info: str = "slim"):
     def make():
-        return StationKeepingEnv(task, residual=True, duration_s=3600.0)
+        return StationKeepingEnv(task, residual=True, duration_s=3600.0, info=info)
     return make
 
 
@@ -146,14 +154,16 @@ def vector_throughput(task: str = "station-keeping", steps: int = 400, repeats: 
     agent_hz = inproc.agent_hz
     a1 = gymnasium.vector.AsyncVectorEnv([_make(task)], context="fork")
     a2 = gymnasium.vector.AsyncVectorEnv([_make(task), _make(task)], context="fork")
+    a1_full = gymnasium.vector.AsyncVectorEnv([_make(task, "full")], context="fork")
+    load_before = os.getloadavg()[0]
     try:
-        for venv in (a1, a2):
+        for venv in (a1, a2, a1_full):
             venv.reset(seed=list(range(venv.num_envs)))
             _time_vector(venv, 20)                         # load the compiled kernels, warm the caches
         zero = np.zeros(4, dtype=np.float32)
         for _ in range(20):
             inproc.step(zero)
-        t_in, t1, t2, t_solo, t_pair = [], [], [], [], []
+        t_in, t1, t2, t1_full, t_solo, t_pair = [], [], [], [], [], []
         for _ in range(repeats):
             t0 = time.perf_counter()
             for _ in range(steps):
@@ -161,26 +171,32 @@ def vector_throughput(task: str = "station-keeping", steps: int = 400, repeats: 
             t_in.append(steps / (time.perf_counter() - t0))
             t1.append(_time_vector(a1, steps))
             t2.append(_time_vector(a2, steps))
+            t1_full.append(_time_vector(a1_full, steps))
             t_solo.append(_solo_rates(ctx, task, 1, steps)[0])
             t_pair.append(sum(_solo_rates(ctx, task, 2, steps)))
     finally:
         a1.close()
         a2.close()
+        a1_full.close()
         inproc.close()
     med = lambda x: float(np.median(x))  # noqa: E731
     return VectorThroughput(task=task, agent_hz=agent_hz, steps_per_block=steps, repeats=repeats,
                             inprocess_steps_per_s=med(t_in), async1_steps_per_s=med(t1),
-                            async2_steps_per_s=med(t2), solo_steps_per_s=med(t_solo),
-                            pair_steps_per_s=med(t_pair), cpu_count=os.cpu_count() or 1)
+                            async2_steps_per_s=med(t2), async1_full_steps_per_s=med(t1_full),
+                            solo_steps_per_s=med(t_solo), pair_steps_per_s=med(t_pair),
+                            cpu_count=os.cpu_count() or 1, load_before=load_before,
+                            load_after=os.getloadavg()[0])
 
 
 def report(r: VectorThroughput) -> str:
     lines = [f"RL environments, task {r.task!r} at {r.agent_hz:g} Hz (zero residual, no recording), "
-             f"median of {r.repeats} interleaved repeats of {r.steps_per_block} steps per environment",
+             f"median of {r.repeats} interleaved repeats of {r.steps_per_block} steps per environment, "
+             f"slim info; load average {r.load_before:.1f} before, {r.load_after:.1f} after",
              f"  one environment in this process   {r.inprocess_steps_per_s:8.0f} env steps/s",
              f"  AsyncVectorEnv, 1 environment     {r.async1_steps_per_s:8.0f} env steps/s",
              f"  AsyncVectorEnv, 2 environments    {r.async2_steps_per_s:8.0f} env steps/s   "
              f"speed-up {r.speedup:.2f}x over 1",
+             f"  AsyncVectorEnv, 1 env, full info  {r.async1_full_steps_per_s:8.0f} env steps/s",
              f"  parallel ceiling of this machine  {r.ceiling:8.2f}x   (two lone processes at once "
              f"{r.pair_steps_per_s:.0f} against one alone {r.solo_steps_per_s:.0f} env steps/s, "
              f"{r.cpu_count} CPUs)",
