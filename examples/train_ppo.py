@@ -16,8 +16,8 @@ writes to ``--out`` (default ``runs/ppo-<task>-<mode>``):
 
 Seeds: training episodes draw from the generators seeded ``--seed + rank``;
 validation (during training) uses seeds 500000.., the final test 900000..:
-three disjoint sets.  The hyperparameters are :data:`HYPERPARAMETERS`
-(``--help`` lists the overrides).  ``--smoke`` runs a few thousand steps and
+three disjoint sets.  The hyperparameters are :data:`HYPERPARAMETERS`, by
+action mode (``--hp NAME=VALUE`` overrides one).  ``--smoke`` runs a few thousand steps and
 two short test episodes: the check CI runs.
 """
 
@@ -38,20 +38,45 @@ import numpy as np
 # so the environments' ids are registered there too (Gymnasium 1.x has no plugin hook for that)
 import jsbsim_wake.rl  # noqa: F401,E402
 
-#: PPO's settings (SB3 names); the README's table
+#: PPO's settings (SB3 names) by action mode; the README's table
 HYPERPARAMETERS = {
-    "learning_rate": 3e-4,
-    "n_steps": 1024,            # per environment, per rollout
-    "batch_size": 256,
-    "n_epochs": 10,
-    "gamma": 0.99,
-    "gae_lambda": 0.95,
-    "clip_range": 0.2,
-    "ent_coef": 0.0,
-    "vf_coef": 0.5,
-    "max_grad_norm": 0.5,
-    "net_arch": [128, 128],     # separate policy and value networks of this shape, tanh
-    "log_std_init": -1.0,       # initial exploration: std 0.37 of the action's unit
+    # residual: the policy starts as the built-in autopilot (a zero action flies it exactly); large, careful
+    # updates on long rollouts keep it from getting worse than that start
+    "residual": {
+        "learning_rate": 3e-4,
+        "n_steps": 1024,            # per environment, per rollout
+        "batch_size": 256,
+        "n_epochs": 10,
+        "gamma": 0.99,
+        "gae_lambda": 0.95,
+        "clip_range": 0.2,
+        "ent_coef": 0.0,
+        "vf_coef": 0.5,
+        "max_grad_norm": 0.5,
+        "net_arch": [128, 128],     # separate policy and value networks of this shape, tanh
+        "log_std_init": -1.0,       # initial exploration: std 0.37 of the action's unit
+        "use_sde": False,           # generalised state-dependent exploration (smooth in time)
+        "sde_sample_freq": -1,      # with use_sde: redraw the exploration matrix every n steps (-1: per rollout)
+    },
+    # absolute: from scratch, the trailer thrown off station in ~2 s; white noise on the surfaces at 20 Hz
+    # mostly shakes it, exploration that is smooth in time (gSDE, redrawn every 4 decisions) finds the
+    # holding controls in far fewer steps; short rollouts update often; a 2.5 s horizon (gamma 0.98 at 20 Hz)
+    "absolute": {
+        "learning_rate": 5e-4,
+        "n_steps": 256,
+        "batch_size": 128,
+        "n_epochs": 10,
+        "gamma": 0.98,
+        "gae_lambda": 0.9,
+        "clip_range": 0.2,
+        "ent_coef": 0.0,
+        "vf_coef": 0.5,
+        "max_grad_norm": 0.5,
+        "net_arch": [128, 128],
+        "log_std_init": -2.0,
+        "use_sde": True,
+        "sde_sample_freq": 4,
+    },
 }
 
 VALIDATION_SEED0 = 500_000
@@ -78,6 +103,8 @@ def parse_args(argv: list[str] | None = None) -> argparse.Namespace:
     p.add_argument("--n-steps", type=int, default=None, help="override n_steps")
     p.add_argument("--learning-rate", type=float, default=None)
     p.add_argument("--log-std-init", type=float, default=None)
+    p.add_argument("--hp", action="append", default=[], metavar="NAME=VALUE",
+                   help="override any PPO setting of the table, e.g. --hp gamma=0.98 --hp net_arch=64,64")
     p.add_argument("--smoke", action="store_true", help="a few thousand steps, two short test episodes (CI)")
     p.add_argument("--replot", action="store_true", help="only draw --out's learning_curve.png again from its files")
     args = p.parse_args(argv)
@@ -88,9 +115,35 @@ def parse_args(argv: list[str] | None = None) -> argparse.Namespace:
         args.test_episodes = min(args.test_episodes, 2)
         args.validation_episodes = 1
         args.n_steps = args.n_steps or 512
+    try:
+        args.hp = parse_overrides(args.hp)
+    except ValueError as exc:
+        p.error(f"--hp: {exc}")
     if args.out is None:
         args.out = Path("runs") / f"ppo-{args.task}-{args.mode}"
     return args
+
+
+def parse_overrides(items: list[str]) -> dict:
+    """``NAME=VALUE`` strings -> {NAME: value}, each value of its setting's type in :data:`HYPERPARAMETERS`."""
+    table = HYPERPARAMETERS["residual"]
+    out: dict = {}
+    for item in items:
+        name, sep, text = item.partition("=")
+        if not sep or name not in table:
+            raise ValueError(f"{item!r}: expected NAME=VALUE with NAME one of {', '.join(table)}")
+        default = table[name]
+        try:
+            if isinstance(default, list):
+                value = [int(v) for v in text.split(",")]
+            elif isinstance(default, bool):
+                value = text.lower() in ("1", "true", "yes")
+            else:
+                value = type(default)(float(text)) if isinstance(default, int) else float(text)
+        except ValueError:
+            raise ValueError(f"{item!r}: {text!r} is not a value for {name}") from None
+        out[name] = value
+    return out
 
 
 def env_kwargs(args: argparse.Namespace, duration_s: float | None = None) -> dict:
@@ -123,16 +176,19 @@ def main(argv: list[str] | None = None) -> int:
     torch.set_num_threads(1)            # the environments need the other core
     out: Path = args.out
     out.mkdir(parents=True, exist_ok=True)
-    hp = dict(HYPERPARAMETERS)
+    hp = dict(HYPERPARAMETERS[args.mode])
     for key in ("n_steps", "learning_rate", "log_std_init"):
         if getattr(args, key) is not None:
             hp[key] = getattr(args, key)
+    hp.update(args.hp)
     env_id = {"station-keeping": "jsbsim_wake/StationKeeping-v0",
               "refueling-contact": "jsbsim_wake/RefuelingContact-v0"}[args.task]
     kw = env_kwargs(args)
     kw.pop("task")
     test_duration = 5.0 if args.smoke else None
-    venv = make_vec_env(env_id, n_envs=args.n_envs, seed=args.seed, env_kwargs=kw,
+    # the training environments give the slim info: the monitor reads only rms_error_m and termination, and
+    # every step's info crosses the workers' pipes
+    venv = make_vec_env(env_id, n_envs=args.n_envs, seed=args.seed, env_kwargs={**kw, "info": "slim"},
                         vec_env_cls=SubprocVecEnv if args.n_envs > 1 and args.vec_env == "subproc" else DummyVecEnv,
                         monitor_dir=str(out / "monitor"),
                         monitor_kwargs={"info_keywords": ("rms_error_m", "termination")})
@@ -142,7 +198,8 @@ def main(argv: list[str] | None = None) -> int:
     model = PPO("MlpPolicy", venv, learning_rate=hp["learning_rate"], n_steps=hp["n_steps"],
                 batch_size=hp["batch_size"], n_epochs=hp["n_epochs"], gamma=hp["gamma"],
                 gae_lambda=hp["gae_lambda"], clip_range=hp["clip_range"], ent_coef=hp["ent_coef"],
-                vf_coef=hp["vf_coef"], max_grad_norm=hp["max_grad_norm"], seed=args.seed, device="cpu",
+                vf_coef=hp["vf_coef"], max_grad_norm=hp["max_grad_norm"], use_sde=hp["use_sde"],
+                sde_sample_freq=hp["sde_sample_freq"], seed=args.seed, device="cpu",
                 policy_kwargs={"net_arch": {"pi": hp["net_arch"], "vf": hp["net_arch"]},
                                "activation_fn": torch.nn.Tanh, "log_std_init": hp["log_std_init"]},
                 verbose=0)
