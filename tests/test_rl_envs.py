@@ -330,6 +330,22 @@ def test_the_slim_info_is_the_full_infos_floats_and_its_end() -> None:
     assert evaluate(lambda o: np.zeros(4), [1, 2], **kw) == evaluate(lambda o: np.zeros(4), [1, 2], info="slim", **kw)
     with pytest.raises(InputError, match="info: must be one of full, slim, got 'tiny'"):
         StationKeepingEnv(info="tiny")
+    # the PettingZoo form: each agent's info slim, its floats the full info's
+    par_full = StationKeepingParallelEnv(duration_s=0.5)
+    par_slim = StationKeepingParallelEnv(duration_s=0.5, info="slim")
+    par_full.reset(seed=3)
+    par_slim.reset(seed=3)
+    for n in range(10):
+        push = {a: np.full(4, 0.1, dtype=np.float32) for a in par_full.agents}
+        *_, trunc_f, infos_f = par_full.step(push)
+        *_, trunc_s, infos_s = par_slim.step(push)
+        end = {"termination", "reason"} if trunc_s["wing1"] else set()
+        for agent, info in infos_s.items():
+            assert set(info) == {"t_s", "station_error_m", "rms_error_m"} | end
+            assert info == {k: infos_f[agent][k] for k in info}
+    assert end and infos_s["wing2"]["termination"] is None and infos_s["wing2"]["reason"] == "completed"
+    par_full.close()
+    par_slim.close()
 
 
 # ------------------------------------------------------------------ faults

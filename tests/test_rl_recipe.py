@@ -27,7 +27,7 @@ RECIPE = Path(__file__).resolve().parents[1] / "examples" / "train_ppo.py"
 
 def test_the_recipe_trains_saves_and_evaluates_on_held_back_seeds(tmp_path: Path) -> None:
     out = tmp_path / "run"
-    r = subprocess.run([sys.executable, str(RECIPE), "--smoke", "--out", str(out)], cwd=tmp_path,
+    r = subprocess.run([sys.executable, str(RECIPE), "--smoke", "--out", str(out), "--hp", "n_epochs=4"], cwd=tmp_path,
                        capture_output=True, text=True, timeout=1200)
     assert r.returncode == 0, r.stderr[-3000:]
     for name in ("learning_curve.png", "evaluation.json", "evaluation.csv", "model.zip", "vecnormalize.pkl",
@@ -38,6 +38,9 @@ def test_the_recipe_trains_saves_and_evaluates_on_held_back_seeds(tmp_path: Path
         assert "policy.pth" in z.namelist()
     report = json.loads((out / "evaluation.json").read_text())
     assert report["timesteps"] >= 3072 and report["n_envs"] == 2 and report["vecnormalize"] is True
+    # the absolute mode's settings, with the one override given
+    hp = report["hyperparameters"]
+    assert hp["n_epochs"] == 4 and hp["use_sde"] is True and hp["sde_sample_freq"] == 4 and hp["gamma"] == 0.98
     assert len(list((out / "monitor").glob("*.monitor.csv"))) == 2
     # the test seeds are held back: neither the training generators' (seed + rank) nor the validation seeds
     test_seeds = report["test_seeds"]
@@ -68,6 +71,11 @@ def test_the_recipe_refuses_bad_arguments_with_status_2(tmp_path: Path) -> None:
                        capture_output=True, text=True, timeout=120)
     assert r.returncode == 2 and "--n-envs" in r.stderr and "Traceback" not in r.stderr
     assert not (tmp_path / "x").exists()
+    for bad, says in (("gamma=fast", "'fast' is not a value for gamma"), ("lr=1", "expected NAME=VALUE")):
+        r = subprocess.run([sys.executable, str(RECIPE), "--hp", bad, "--out", str(tmp_path / "x")],
+                           capture_output=True, text=True, timeout=120)
+        assert r.returncode == 2 and says in r.stderr and "Traceback" not in r.stderr, r.stderr
+        assert not (tmp_path / "x").exists()
     r = subprocess.run([sys.executable, str(RECIPE), "--replot", "--out", str(tmp_path)],
                        capture_output=True, text=True, timeout=120)
     assert r.returncode == 2 and "has no evaluation.json" in r.stderr and "Traceback" not in r.stderr
