@@ -85,8 +85,8 @@ def _dispatch(argv: list[str], writers: EarlyWriter | None) -> int:
                  args.command == "bench" and not (args.coupling or args.turbulence))
     notice = cold_cache_message(recording) if args.command in _COMPILING else None
     announce = (lambda: print(notice, file=sys.stderr, flush=True)) if notice is not None else None
-    if args.command == "run":
-        args.before_build = announce      # after the scenario's checks: bad input stays one line
+    if args.command in ("run", "sweep"):
+        args.before_build = announce      # after the scenario's or sweep's checks: bad input stays one line
     elif announce is not None:
         announce()
     try:

@@ -82,6 +82,9 @@ def sweep(args: argparse.Namespace) -> int:
                           scheduler=args.scheduler, limit=args.limit,
                           progress=sys.stderr.isatty() and not args.quiet,
                           worker_wait_s=args.worker_wait)
+    before_build = getattr(args, "before_build", None)
+    if before_build is not None:
+        before_build()
     try:
         result = run_sweep(spec, options)
     except InputError as exc:

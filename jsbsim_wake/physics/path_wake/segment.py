@@ -221,15 +221,21 @@ _EXPM1_BELOW = 0.05
 
 
 @njit(cache=True, inline="always", fastmath=_FAST)
-def _line_rule(ax, ay, az, r0x, r0y, r0z, L2, px, py, pz, ex, ey, ez, gamma, family, c, tier, I0, I1, q):
-    """Gauss-Legendre rule ``tier`` of the segment A -> A + r0 over the whole half-line
-    p + s e, s in [0, 1], added into I0[q], I1[q]; returns the number of points.
+def _line_rule(A, B, p0, e, q, gamma, family, c, tier, I0, I1):
+    """Gauss-Legendre rule ``tier`` of the segment A -> B (r0 = B - A) over the whole half-line
+    p + s e, s in [0, 1] (p = p0[q], e = e[q]), added into I0[q], I1[q]; returns the number
+    of points.  Inlined: the caller's A, r0 and L2 arithmetic is repeated here, the same bits.
 
     The velocity of :func:`_segment_velocity`, arranged for one line: r1 = w1 + s e and
     r2 = w2 + s e (w1 = p - A, w2 = p - B), so r1 x r2 = w1 x w2 + s (r0 x e) and
     r0.r1 = r0.w1 + s r0.e are set up once per line, and K g/(h^2 L^2) is one division:
     (r0.r1 n2 - r0.r2 n1) g / (n1 n2 den), with den = |r1 x r2|^2 (+ c L^2 in the
     rational family) and g = 1 - exp(-x) in the Gaussian one (x = h^2 / c)."""
+    ax, ay, az = A[0], A[1], A[2]
+    r0x, r0y, r0z = B[0] - ax, B[1] - ay, B[2] - az
+    L2 = r0x * r0x + r0y * r0y + r0z * r0z
+    px, py, pz = p0[q, 0], p0[q, 1], p0[q, 2]
+    ex, ey, ez = e[q, 0], e[q, 1], e[q, 2]
     w1x, w1y, w1z = px - ax, py - ay, pz - az
     w2x, w2y, w2z = w1x - r0x, w1y - r0y, w1z - r0z
     c0x = w1y * w2z - w1z * w2y
@@ -338,6 +344,5 @@ def chord_line_integrals(A, B, gamma, family, c, p0, e, I0, I1, far, stack):
                 tier = 2
             else:
                 tier = 3
-        evals += _line_rule(ax, ay, az, r0x, r0y, r0z, L2, px, py, pz, ex, ey, ez, gamma, family, c, tier,
-                            I0, I1, q)
+        evals += _line_rule(A, B, p0, e, q, gamma, family, c, tier, I0, I1)
     return evals
