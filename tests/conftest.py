@@ -136,6 +136,33 @@ SLOW_TESTS: frozenset[str] = frozenset({
     'tests/test_sweep_run.py::test_sweep_survives_a_killed_worker',
     'tests/test_turbulence_loop.py::test_shared_run_on_the_command_line_records_the_field',
     'tests/test_wake_transport.py::test_out_of_ground_effect_descent_is_w0_and_the_spacing_constant[no_ground]',
+
+    # over ~3.5 s each on the slower VM of stop 28 (bare refuelling lockstep 60.6 us/step against 24.8 in
+    # issue 22's measurement); each feature keeps a quicker end-to-end check in the quick set
+    'tests/test_bench_cli.py::test_bench_sweep_limit_times_the_first_runs_and_reports_the_ceiling',
+    'tests/test_run_cli.py::test_missing_scenario_file_unwritable_out_and_bad_options',
+    'tests/test_encounter_montecarlo.py::test_bundled_pairwise_design_and_bad_type',
+    'tests/test_rl_conventions.py::test_sb3_subprocess_vector_env_from_a_script',
+    'tests/test_rl_conventions.py::test_sb3_env_checker_and_make_vec_env',
+    'tests/test_readers_robust.py::test_a_cut_off_recording_is_read_up_to_the_cut_or_refused_in_one_line[0.5]',
+    'tests/test_readers_robust.py::test_a_cut_off_recording_is_read_up_to_the_cut_or_refused_in_one_line[0.999]',
+    'tests/test_readers_robust.py::test_a_cut_off_recording_is_read_up_to_the_cut_or_refused_in_one_line[0.15]',
+    'tests/test_run_outputs.py::test_sigkill_during_a_run_keeps_all_but_the_last_second',
+    'tests/test_path_chord_kernel.py::test_approach_encounter_behind_a_heavy[modified_hvm-2nm]',
+    'tests/test_path_chord_kernel.py::test_approach_encounter_behind_a_heavy[modified_hvm-3nm]',
+    'tests/test_path_chord_kernel.py::test_refuelling_contact_in_the_racetrack_turn[modified_hvm-180s]',
+    'tests/test_path_chord_kernel.py::test_receiver_crossing_the_wake_mirror_symmetric_and_signed[modified_hvm]',
+    'tests/test_turbulence_models.py::test_spanwise_difference_spectrum_against_direct_quadrature[dryden]',
+    'tests/test_solo_run.py::test_a_scenario_controller_is_made_again_for_the_solo_run_and_the_caller_s_aircraft_flies_built_in',
+    'tests/test_solo_run.py::test_a_file_written_before_solo_runs_still_loads_with_the_constant_reference',
+    'tests/test_mavlink_transport.py::test_slow_tcp_gcs_drops_whole_packets_and_stream_stays_framed',
+    'tests/test_string_stability.py::test_blend_chain_side_step_does_not_grow_down_the_string',
+    'tests/test_record_cli.py::test_corrupt_file_is_one_line_exit_2[not an mcap file at all]',
+    'tests/test_record_cli.py::test_corrupt_file_is_one_line_exit_2[content2]',
+    'tests/test_rl_tasks.py::test_the_contact_task_flies_a_new_shared_field_each_episode',
+    'tests/test_mavlink_replay.py::test_recorded_sysids_with_an_override_and_signing',
+    'tests/test_path_wake.py::test_half_line_integrals_against_a_fine_reference[modified_hvm]',
+    'tests/test_path_wake.py::test_half_line_integrals_against_a_fine_reference[kurylowich]',
 })
 
 
