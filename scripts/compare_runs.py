@@ -29,7 +29,8 @@ from pathlib import Path
 from mcap.reader import make_reader
 
 REPO = Path(__file__).resolve().parents[1]
-SCENARIOS = ("formation", "refueling", "echelon", "refueling-racetrack", "v-formation")
+#: every bundled scenario (the files of jsbsim_wake/scenarios)
+SCENARIOS = tuple(sorted(p.stem for p in (REPO / "jsbsim_wake" / "scenarios").glob("*.toml")))
 #: Bytes of a CDR data message that hold its stamp (after the 4-byte encapsulation header).
 STAMP = slice(4, 12)
 VARIANTS = {
