@@ -178,14 +178,7 @@ def segment_line_integrals(A, B, gamma, family, c, p0, e, q, I0, I1, semi_infini
             stack[1, top + 1] = s1
             top += 2
             continue
-        if ratio >= _TIER_RATIO[0]:
-            tier = 0
-        elif ratio >= _TIER_RATIO[1]:
-            tier = 1
-        elif ratio >= _TIER_RATIO[2]:
-            tier = 2
-        else:
-            tier = 3
+        tier = _tier(ratio)
         npts = _GL_N[tier]
         half = 0.5 * ds
         midp = 0.5 * (s1 + s0)
@@ -213,6 +206,18 @@ def segment_line_integrals(A, B, gamma, family, c, p0, e, q, I0, I1, semi_infini
     I1[q, 1] += j1y
     I1[q, 2] += j1z
     return evals
+
+
+@njit(cache=True, inline="always")
+def _tier(ratio):
+    """The Gauss-Legendre tier (index into _GL_N) for a piece whose distance scale over length is ``ratio``."""
+    if ratio >= _TIER_RATIO[0]:
+        return 0
+    if ratio >= _TIER_RATIO[1]:
+        return 1
+    if ratio >= _TIER_RATIO[2]:
+        return 2
+    return 3
 
 
 #: below this x = h^2 / c the Gaussian core's 1 - exp(-x) is taken as -expm1(-x) (relative
@@ -336,13 +341,6 @@ def chord_line_integrals(A, B, gamma, family, c, p0, e, I0, I1, far, stack):
             if ratio < ACCEPT_RATIO:
                 evals += segment_line_integrals(A, B, gamma, family, c, p0, e, q, I0, I1, False, stack)
                 continue
-            if ratio >= _TIER_RATIO[0]:
-                tier = 0
-            elif ratio >= _TIER_RATIO[1]:
-                tier = 1
-            elif ratio >= _TIER_RATIO[2]:
-                tier = 2
-            else:
-                tier = 3
+            tier = _tier(ratio)
         evals += _line_rule(A, B, p0, e, q, gamma, family, c, tier, I0, I1)
     return evals
